@@ -1,0 +1,29 @@
+# Every third-party dependency is found here, once. All are Debian 12 packages;
+# scripts/install-deps.sh installs them. Nothing is downloaded at configure time.
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(tsl-robin-map REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(CLI11 REQUIRED)
+
+if(POSE_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(POSE_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
+if(POSE_BUILD_TESTS OR POSE_BUILD_BENCH)
+  # OctoMap is a peer for agreement tests and benchmarks only; the engine never links it.
+  find_package(octomap REQUIRED)
+  add_library(pose_octomap_peer INTERFACE)
+  target_include_directories(pose_octomap_peer SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
+  target_link_libraries(pose_octomap_peer INTERFACE ${OCTOMAP_LIBRARIES})
+endif()
+
+# embree's config exports the target `embree`.
+if(NOT TARGET embree)
+  message(FATAL_ERROR "embree 3 found but it did not define the `embree` target")
+endif()

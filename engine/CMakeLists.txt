@@ -1,0 +1,47 @@
+# libpose_engine: all computation, no gRPC inside. One static library per module,
+# each with a pose:: alias and its dependencies stated PUBLIC/PRIVATE.
+set(POSE_ENGINE_MODULES "" CACHE INTERNAL "")
+
+function(pose_add_module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  set(target pose_${name})
+  add_library(${target} STATIC ${ARG_SOURCES})
+  add_library(pose::${name} ALIAS ${target})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS}
+                                  PRIVATE ${ARG_PRIVATE_DEPS} $<BUILD_INTERFACE:pose_warnings>)
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
+  set(POSE_ENGINE_MODULES ${POSE_ENGINE_MODULES} ${target} CACHE INTERNAL "")
+endfunction()
+
+pose_add_module(core
+  SOURCES src/core/error.cpp
+  PUBLIC_DEPS Eigen3::Eigen)
+
+pose_add_module(map
+  SOURCES src/map/occupancy_map.cpp src/map/map_snapshot.cpp src/map/map_export.cpp
+  PUBLIC_DEPS pose::core tsl::robin_map
+  PRIVATE_DEPS ZLIB::ZLIB)
+
+pose_add_module(raycast
+  SOURCES src/raycast/scan_inserter.cpp src/raycast/ray_queries.cpp
+          src/raycast/mesh_scene.cpp src/raycast/triangle_mesh.cpp
+  PUBLIC_DEPS pose::map
+  PRIVATE_DEPS TBB::tbb embree)
+
+pose_add_module(sensors
+  SOURCES src/sensors/lidar_model.cpp
+  PUBLIC_DEPS pose::raycast
+  PRIVATE_DEPS TBB::tbb)
+
+pose_add_module(sim
+  SOURCES src/sim/demo_world.cpp
+  PUBLIC_DEPS pose::sensors)
+
+# Umbrella target: link this to get the whole engine.
+add_library(pose_engine INTERFACE)
+add_library(pose::engine ALIAS pose_engine)
+target_link_libraries(pose_engine INTERFACE ${POSE_ENGINE_MODULES})
+set_target_properties(pose_engine PROPERTIES EXPORT_NAME engine)

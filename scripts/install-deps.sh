@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs the Debian packages the POSE engine builds against, only those missing.
+# Idempotent and non-interactive; prints nothing when everything is present.
+set -euo pipefail
+
+# One list, grouped by what needs it. Keep in sync with cmake/Dependencies.cmake.
+packages=(
+  # toolchain
+  build-essential cmake pkg-config ccache
+  # engine
+  libeigen3-dev libtbb-dev libembree-dev robin-map-dev zlib1g-dev libpng-dev
+  # command line and configuration
+  libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
+  # tests and benchmarks (OctoMap is a peer in tests and benchmarks only)
+  libgtest-dev libgmock-dev libbenchmark-dev liboctomap-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  # dpkg-query prints "install ok installed" only for a fully installed package.
+  status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+  [[ "$status" == "install ok installed" ]] || missing+=("$p")
+done
+((${#missing[@]} == 0)) && exit 0
+
+echo "pose: installing missing Debian packages: ${missing[*]}"
+if [[ $(id -u) -ne 0 ]]; then
+  if command -v sudo >/dev/null 2>&1; then SUDO=sudo; else
+    echo "pose: need root (or sudo) to install: ${missing[*]}" >&2; exit 1
+  fi
+else
+  SUDO=
+fi
+export DEBIAN_FRONTEND=noninteractive
+# A fresh machine has no package lists yet; update once, quietly.
+$SUDO apt-get update -qq >/dev/null
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "pose: packages installed"

@@ -1,0 +1,23 @@
+# One test executable per module (tests/<module>/*_test.cpp), registered with ctest.
+function(pose_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main pose_warnings)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "POSE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+endfunction()
+
+pose_add_test(pose_map_test
+  SOURCES map/occupancy_map_test.cpp map/map_snapshot_test.cpp
+  DEPS pose::map)
+pose_add_test(pose_raycast_test
+  SOURCES raycast/ray_walker_test.cpp raycast/scan_inserter_test.cpp
+          raycast/ray_queries_test.cpp raycast/mesh_scene_test.cpp
+  DEPS pose::raycast pose::sim)
+pose_add_test(pose_octomap_peer_test
+  SOURCES raycast/octomap_peer_test.cpp
+  DEPS pose::sim pose_octomap_peer)
+pose_add_test(pose_sensors_test
+  SOURCES sensors/lidar_model_test.cpp
+  DEPS pose::sensors pose::sim)
