@@ -1,0 +1,22 @@
+#pragma once
+/// Math aliases used across the engine. Frames and units live in variable names
+/// (`T_W_S`: sensor-to-world transform, `points_W`: points in the world frame, `range_m`).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace pose {
+
+using Vector3d = Eigen::Vector3d;
+using Vector3f = Eigen::Vector3f;
+using Vector4f = Eigen::Vector4f;
+using Vector3i = Eigen::Vector3i;
+using Matrix3d = Eigen::Matrix3d;
+using Isometry3d = Eigen::Isometry3d;
+using AlignedBox3d = Eigen::AlignedBox3d;
+using AlignedBox3f = Eigen::AlignedBox3f;
+
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kDegToRad = kPi / 180.0;
+inline constexpr double kRadToDeg = 180.0 / kPi;
+
+}  // namespace pose
