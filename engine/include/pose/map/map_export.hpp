@@ -1,0 +1,15 @@
+#pragma once
+/// Export of map voxels for viewers (MeshLab, CloudCompare, Open3D).
+#include <filesystem>
+
+#include "pose/map/occupancy_map.hpp"
+
+namespace pose::map {
+
+/// Writes the centres of all voxels in `state` as a binary little-endian PLY point cloud
+/// with float x, y, z (metres, world frame) and uchar red, green, blue (coloured by height).
+/// Returns the number of points written. Throws IoError.
+size_t writeVoxelsPly(const OccupancyMap& map, VoxelState state,
+                      const std::filesystem::path& path);
+
+}  // namespace pose::map

@@ -1,0 +1,172 @@
+#include "pose/map/map_snapshot.hpp"
+
+#include <zlib.h>
+
+#include <array>
+#include <bit>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "pose/core/error.hpp"
+
+namespace pose::map {
+namespace {
+
+static_assert(std::endian::native == std::endian::little,
+              "snapshot I/O writes host byte order and assumes little-endian");
+
+constexpr std::array<char, 8> kMagic = {'P', 'O', 'S', 'E', 'O', 'M', 'A', 'P'};
+constexpr size_t kBlockRecordBytes = 3 * sizeof(int32_t) + kVoxelsPerBlock * sizeof(int16_t);
+
+/// Appends raw bytes of trivially copyable values to a buffer.
+class Writer {
+ public:
+  template <typename T>
+  void put(const T& value) {
+    const auto* p = reinterpret_cast<const char*>(&value);
+    bytes_.insert(bytes_.end(), p, p + sizeof(T));
+  }
+  void putBytes(const void* data, size_t n) {
+    const auto* p = static_cast<const char*>(data);
+    bytes_.insert(bytes_.end(), p, p + n);
+  }
+  const std::vector<char>& bytes() const { return bytes_; }
+
+ private:
+  std::vector<char> bytes_;
+};
+
+/// Reads values from a byte buffer; fails with a FormatError naming the file and the field.
+class Reader {
+ public:
+  Reader(const std::vector<char>& bytes, size_t offset, std::string file)
+      : bytes_(bytes), offset_(offset), file_(std::move(file)) {}
+  template <typename T>
+  T get(const char* field) {
+    T value;
+    getBytes(&value, sizeof(T), field);
+    return value;
+  }
+  void getBytes(void* out, size_t n, const std::string& field) {
+    if (offset_ + n > bytes_.size()) {
+      throw FormatError("map snapshot '" + file_ + "' is truncated: ends while reading " + field +
+                        " (" + std::to_string(bytes_.size()) + " bytes in file)");
+    }
+    std::memcpy(out, bytes_.data() + offset_, n);
+    offset_ += n;
+  }
+  size_t offset() const { return offset_; }
+
+ private:
+  const std::vector<char>& bytes_;
+  size_t offset_;
+  std::string file_;
+};
+
+uint32_t crcOf(const char* data, size_t n) {
+  return static_cast<uint32_t>(
+      crc32(0L, reinterpret_cast<const Bytef*>(data), static_cast<uInt>(n)));
+}
+
+}  // namespace
+
+void saveSnapshot(const OccupancyMap& map, const std::filesystem::path& path) {
+  Writer w;
+  w.putBytes(kMagic.data(), kMagic.size());
+  w.put(kSnapshotVersion);
+  const OccupancyMapOptions& o = map.options();
+  for (double v : {o.resolution_m, o.prob_hit, o.prob_miss, o.clamp_min, o.clamp_max,
+                   o.occupancy_threshold}) {
+    w.put(v);
+  }
+  const std::vector<BlockIndex> indices = map.sortedBlockIndices();
+  w.put(static_cast<uint64_t>(indices.size()));
+  for (const BlockIndex& index : indices) {
+    w.put(static_cast<int32_t>(index.x()));
+    w.put(static_cast<int32_t>(index.y()));
+    w.put(static_cast<int32_t>(index.z()));
+    w.putBytes(map.findBlock(index)->log_odds.data(), kVoxelsPerBlock * sizeof(int16_t));
+  }
+  const uint32_t crc = crcOf(w.bytes().data() + kMagic.size(), w.bytes().size() - kMagic.size());
+  w.put(crc);
+
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw IoError("cannot open '" + tmp.string() + "' for writing");
+    out.write(w.bytes().data(), static_cast<std::streamsize>(w.bytes().size()));
+    if (!out) throw IoError("write failed for '" + tmp.string() + "'");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw IoError("cannot rename '" + tmp.string() + "' to '" + path.string() + "': " +
+                        ec.message());
+}
+
+OccupancyMap loadSnapshot(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError("cannot open map snapshot '" + file + "' for reading");
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+
+  if (bytes.size() < kMagic.size() ||
+      std::memcmp(bytes.data(), kMagic.data(), kMagic.size()) != 0) {
+    throw FormatError("'" + file + "' is not a POSE map snapshot (bad magic)");
+  }
+  Reader r(bytes, kMagic.size(), file);
+  const auto version = r.get<uint32_t>("version");
+  if (version != kSnapshotVersion) {
+    throw FormatError("map snapshot '" + file + "' has version " + std::to_string(version) +
+                      "; this build reads version " + std::to_string(kSnapshotVersion));
+  }
+  OccupancyMapOptions o;
+  o.resolution_m = r.get<double>("resolution_m");
+  o.prob_hit = r.get<double>("prob_hit");
+  o.prob_miss = r.get<double>("prob_miss");
+  o.clamp_min = r.get<double>("clamp_min");
+  o.clamp_max = r.get<double>("clamp_max");
+  o.occupancy_threshold = r.get<double>("occupancy_threshold");
+  const auto num_blocks = r.get<uint64_t>("block count");
+  // The count must fit the file: refuse before allocating for a corrupt header.
+  const size_t remaining = bytes.size() - r.offset();
+  if (num_blocks > remaining / kBlockRecordBytes) {
+    throw FormatError("map snapshot '" + file + "' is truncated: header announces " +
+                      std::to_string(num_blocks) + " blocks but only " +
+                      std::to_string(remaining / kBlockRecordBytes) + " fit in the file");
+  }
+  OccupancyMap map = [&] {
+    try {
+      return OccupancyMap(o);
+    } catch (const InvalidArgument& e) {
+      throw FormatError("map snapshot '" + file + "' has invalid options: " + e.what());
+    }
+  }();
+  for (uint64_t i = 0; i < num_blocks; ++i) {
+    const std::string field = "block " + std::to_string(i);
+    BlockIndex index;
+    index.x() = r.get<int32_t>(field.c_str());
+    index.y() = r.get<int32_t>(field.c_str());
+    index.z() = r.get<int32_t>(field.c_str());
+    if (!keyInRange(index * kBlockSize)) {
+      throw FormatError("map snapshot '" + file + "': " + field + " has an out-of-range index");
+    }
+    OccupancyBlock& block = map.getOrCreateBlock(index);
+    r.getBytes(block.log_odds.data(), kVoxelsPerBlock * sizeof(int16_t), field);
+  }
+  const size_t payload_end = r.offset();
+  const auto stored_crc = r.get<uint32_t>("checksum");
+  if (r.offset() != bytes.size()) {
+    throw FormatError("map snapshot '" + file + "' has " + std::to_string(bytes.size() - r.offset()) +
+                      " unexpected trailing bytes");
+  }
+  const uint32_t crc = crcOf(bytes.data() + kMagic.size(), payload_end - kMagic.size());
+  if (crc != stored_crc) {
+    throw FormatError("map snapshot '" + file + "' is corrupt (checksum mismatch)");
+  }
+  return map;
+}
+
+}  // namespace pose::map
