@@ -1,0 +1,58 @@
+#pragma once
+/// Batched insertion of range scans into an OccupancyMap (OctoMap's insertPointCloud
+/// semantics): every ray clears the voxels it passes through and marks its endpoint voxel
+/// occupied; a ray longer than max_range is cut there and only clears free space. Per scan
+/// the free and occupied voxel sets are collected first, occupied wins, then each voxel is
+/// updated once. The parallel run gives exactly the serial result.
+#include <cstddef>
+#include <limits>
+#include <memory>
+#include <span>
+
+#include "pose/map/occupancy_map.hpp"
+
+namespace pose::raycast {
+
+struct ScanInsertOptions {
+  /// Rays are cut at this range (metres); must be > 0, may be +infinity.
+  double max_range_m = 8.0;
+  /// Spread rays over oneTBB worker threads.
+  bool parallel = true;
+};
+
+/// What one insertion did. Points are never silently dropped: each lands in one count.
+struct ScanInsertStats {
+  size_t points_total = 0;        ///< points passed in
+  size_t points_endpoint = 0;     ///< within range: endpoint marked occupied
+  size_t points_truncated = 0;    ///< beyond max_range: cut, free space only
+  size_t points_non_finite = 0;   ///< NaN/inf coordinates: skipped
+  size_t points_out_of_range = 0; ///< finite but beyond the key range: skipped
+  size_t voxels_free = 0;         ///< voxels updated with a miss
+  size_t voxels_occupied = 0;     ///< voxels updated with a hit
+  size_t blocks_touched = 0;      ///< map blocks updated
+};
+
+/// Owns its options and scratch buffers; reuse one instance across scans.
+/// Not thread-safe (it parallelises internally).
+class ScanInserter {
+ public:
+  explicit ScanInserter(const ScanInsertOptions& options = {});
+  ~ScanInserter();
+  ScanInserter(ScanInserter&&) noexcept;
+  ScanInserter& operator=(ScanInserter&&) noexcept;
+
+  const ScanInsertOptions& options() const { return options_; }
+
+  /// Inserts one scan taken from origin_W; points_W are world-frame endpoints (metres).
+  /// Throws InvalidArgument for an empty scan or a non-finite origin, OutOfRange for an
+  /// origin beyond the key range. The map is untouched when it throws.
+  ScanInsertStats insert(const Vector3d& origin_W, std::span<const Vector3f> points_W,
+                         map::OccupancyMap* map);
+
+ private:
+  struct Scratch;
+  ScanInsertOptions options_;
+  std::unique_ptr<Scratch> scratch_;
+};
+
+}  // namespace pose::raycast
