@@ -1,0 +1,28 @@
+// `pose`: the POSE engine's command line.
+#include <cstdio>
+#include <exception>
+#include <memory>
+
+#include "cli/commands.hpp"
+#include "pose/core/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"POSE: pose-aware semantic exploration engine"};
+  app.require_subcommand(1);
+  const pose::cli::CommandRunner demo = pose::cli::addDemoCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (app.got_subcommand("demo")) return demo();
+  } catch (const pose::Error& e) {
+    std::fprintf(stderr, "pose: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pose: unexpected error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
