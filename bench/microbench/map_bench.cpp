@@ -5,12 +5,28 @@
 
 #include "bench_scans.hpp"
 #include "pose/map/occupancy_map.hpp"
+#include "pose/raycast/ray_walker.hpp"
 #include "pose/raycast/scan_inserter.hpp"
 
 namespace pose::bench {
 namespace {
 
 constexpr double kResolution = 0.1;
+
+/// Mean DDA voxels per ray at this range: the work per point that any exact inserter does.
+double meanVoxelsPerRay(const BenchScans& data, double max_range_m) {
+  size_t voxels = 0;
+  for (const sensors::LidarScan& s : data.scans) {
+    for (const Vector3f& p : s.points_W) {
+      const Vector3d d = p.cast<double>() - s.origin_W;
+      const double len = d.norm();
+      const Vector3d end = len > max_range_m ? Vector3d(s.origin_W + d * (max_range_m / len))
+                                             : Vector3d(p.cast<double>());
+      voxels += static_cast<size_t>(raycast::RayWalker(s.origin_W, end, 1.0 / kResolution).numVoxels());
+    }
+  }
+  return static_cast<double>(voxels) / static_cast<double>(data.total_points);
+}
 
 /// Inserts all shared scans into a fresh map per iteration; items = points.
 void insertPose(benchmark::State& state, double max_range_m, bool parallel) {
@@ -26,6 +42,7 @@ void insertPose(benchmark::State& state, double max_range_m, bool parallel) {
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * data.total_points));
   state.counters["blocks"] = static_cast<double>(blocks);
+  state.counters["voxels_per_ray"] = meanVoxelsPerRay(data, max_range_m);
 }
 
 void insertOctomap(benchmark::State& state, double max_range_m) {
@@ -49,6 +66,7 @@ void insertOctomap(benchmark::State& state, double max_range_m) {
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * data.total_points));
   state.counters["nodes"] = static_cast<double>(nodes);
+  state.counters["voxels_per_ray"] = meanVoxelsPerRay(data, max_range_m);
 }
 
 BENCHMARK_CAPTURE(insertPose, 8m, 8.0, false)->Name("BM_InsertScan/pose/8m")->Unit(benchmark::kMillisecond);

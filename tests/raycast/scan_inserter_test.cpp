@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "common/test_worlds.hpp"
 #include "pose/core/error.hpp"
@@ -70,21 +71,53 @@ TEST(ScanInserterTest, BoxRoomGivesOccupiedWallsAndFreeInterior) {
   EXPECT_EQ(map.countInBox(AlignedBox3d(Vector3d(3.3, -2, 0), Vector3d(5, 2, 3))).known(), 0u);
 }
 
-TEST(ScanInserterTest, ParallelEqualsSerialExactly) {
+/// Inserts the demo world's scans with each configuration; all must give identical maps.
+void expectSameMaps(const std::vector<ScanInsertOptions>& configs) {
   const sim::DemoWorld world = sim::makeDemoWorld(8);
   const sensors::LidarModel lidar;
-  map::OccupancyMap serial_map, parallel_map;
-  ScanInserter serial({.max_range_m = 8.0, .parallel = false});
-  ScanInserter parallel({.max_range_m = 8.0, .parallel = true});
+  std::vector<map::OccupancyMap> maps(configs.size());
+  std::vector<ScanInserter> inserters;
+  for (const ScanInsertOptions& c : configs) inserters.emplace_back(c);
   for (size_t i = 0; i < world.trajectory.size(); ++i) {
     const sensors::LidarScan scan = lidar.simulate(world.scene, world.trajectory[i]);
-    const ScanInsertStats s1 = serial.insert(scan.origin_W, scan.points_W, &serial_map);
-    const ScanInsertStats s2 = parallel.insert(scan.origin_W, scan.points_W, &parallel_map);
-    EXPECT_EQ(s1.voxels_free, s2.voxels_free);
-    EXPECT_EQ(s1.voxels_occupied, s2.voxels_occupied);
-    EXPECT_EQ(s1.points_truncated, s2.points_truncated);
+    const ScanInsertStats ref = inserters[0].insert(scan.origin_W, scan.points_W, &maps[0]);
+    for (size_t c = 1; c < configs.size(); ++c) {
+      const ScanInsertStats s = inserters[c].insert(scan.origin_W, scan.points_W, &maps[c]);
+      EXPECT_EQ(ref.voxels_free, s.voxels_free) << "config " << c;
+      EXPECT_EQ(ref.voxels_occupied, s.voxels_occupied) << "config " << c;
+      EXPECT_EQ(ref.points_truncated, s.points_truncated) << "config " << c;
+      EXPECT_EQ(ref.blocks_touched, s.blocks_touched) << "config " << c;
+    }
   }
-  expectMapsEqual(serial_map, parallel_map);
+  for (size_t c = 1; c < configs.size(); ++c) expectMapsEqual(maps[0], maps[c]);
+}
+
+TEST(ScanInserterTest, ParallelEqualsSerialExactly) {
+  expectSameMaps({{.max_range_m = 8.0, .parallel = false}, {.max_range_m = 8.0, .parallel = true}});
+}
+
+TEST(ScanInserterTest, DenseWindowAndSparseMarksGiveTheSameMap) {
+  // dense_window_max_voxels = 0 forces the sparse block-hash path.
+  expectSameMaps({{.max_range_m = 8.0, .parallel = false},
+                  {.max_range_m = 8.0, .parallel = false, .dense_window_max_voxels = 0},
+                  {.max_range_m = 8.0, .parallel = true, .dense_window_max_voxels = 0}});
+}
+
+TEST(ScanInserterTest, WindowIsReusedAcrossScansOfDifferentExtent) {
+  // Alternating short and long ranges reshapes the window between scans; each insertion
+  // must still equal the sparse reference (stale marks would show up as extra voxels).
+  const sim::DemoWorld world = sim::makeDemoWorld(6);
+  const sensors::LidarModel lidar;
+  map::OccupancyMap dense_map, sparse_map;
+  ScanInserter dense_short({.max_range_m = 2.0}), dense_long({.max_range_m = 20.0});
+  ScanInserter sparse_short({.max_range_m = 2.0, .dense_window_max_voxels = 0});
+  ScanInserter sparse_long({.max_range_m = 20.0, .dense_window_max_voxels = 0});
+  for (size_t i = 0; i < world.trajectory.size(); ++i) {
+    const sensors::LidarScan scan = lidar.simulate(world.scene, world.trajectory[i]);
+    (i % 2 ? dense_long : dense_short).insert(scan.origin_W, scan.points_W, &dense_map);
+    (i % 2 ? sparse_long : sparse_short).insert(scan.origin_W, scan.points_W, &sparse_map);
+  }
+  expectMapsEqual(dense_map, sparse_map);
 }
 
 TEST(ScanInserterTest, RaysBeyondMaxRangeOnlyClearFreeSpace) {

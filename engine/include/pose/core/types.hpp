@@ -4,6 +4,16 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+/// For the few per-voxel-step functions whose inlining the compiler's size heuristics
+/// would otherwise decline (measured: a call per DDA step costs ~25 % of scan insertion).
+#if defined(__GNUC__)
+#define POSE_ALWAYS_INLINE inline __attribute__((always_inline))
+#define POSE_ALWAYS_INLINE_LAMBDA __attribute__((always_inline))
+#else
+#define POSE_ALWAYS_INLINE inline
+#define POSE_ALWAYS_INLINE_LAMBDA
+#endif
+
 namespace pose {
 
 using Vector3d = Eigen::Vector3d;

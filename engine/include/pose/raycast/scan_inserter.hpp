@@ -4,6 +4,9 @@
 /// occupied; a ray longer than max_range is cut there and only clears free space. Per scan
 /// the free and occupied voxel sets are collected first, occupied wins, then each voxel is
 /// updated once. The parallel run gives exactly the serial result.
+///
+/// Cost: one DDA walk per ray plus one byte mark per voxel step; hash lookups only once
+/// per touched block per scan.
 #include <cstddef>
 #include <limits>
 #include <memory>
@@ -18,6 +21,11 @@ struct ScanInsertOptions {
   double max_range_m = 8.0;
   /// Spread rays over oneTBB worker threads.
   bool parallel = true;
+  /// Scans whose voxel extent (box of the origin and all ray ends, in whole blocks) fits in
+  /// this many voxels are marked in a dense scratch window (1 byte per voxel, kept between
+  /// scans); larger ones, e.g. long-range outdoor scans, in a sparse block hash. Both give
+  /// the same map; 0 forces the sparse path.
+  size_t dense_window_max_voxels = size_t{1} << 26;
 };
 
 /// What one insertion did. Points are never silently dropped: each lands in one count.
