@@ -40,6 +40,12 @@ pose_add_module(sim
   SOURCES src/sim/demo_world.cpp
   PUBLIC_DEPS pose::sensors)
 
+pose_add_module(planning
+  SOURCES src/planning/tsp/cost_matrix.cpp src/planning/tsp/held_karp.cpp
+          src/planning/tsp/tour_search.cpp src/planning/tsp/tsp_solver.cpp
+          src/planning/tsp/tsplib.cpp
+  PUBLIC_DEPS pose::core)
+
 # Umbrella target: link this to get the whole engine.
 add_library(pose_engine INTERFACE)
 add_library(pose::engine ALIAS pose_engine)

@@ -21,3 +21,6 @@ pose_add_test(pose_octomap_peer_test
 pose_add_test(pose_sensors_test
   SOURCES sensors/lidar_model_test.cpp
   DEPS pose::sensors pose::sim)
+pose_add_test(pose_planning_test
+  SOURCES planning/tsp_solver_test.cpp planning/tsplib_test.cpp
+  DEPS pose::planning)

@@ -1,0 +1,79 @@
+#include "pose/planning/tsp/tsplib.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "pose/core/error.hpp"
+
+namespace pose::planning {
+namespace {
+
+TEST(Tsplib, ParsesEuc2dWithAnyHeaderSpacingAndRoundsToNearest) {
+  const char* text =
+      "NAME : tiny\nCOMMENT: three points\nTYPE:TSP\nDIMENSION :3\n"
+      "EDGE_WEIGHT_TYPE : EUC_2D\nNODE_COORD_SECTION\n1 0 0\n2 3.0 4.4\n3 0.0 2.5e+00\nEOF\n";
+  const TsplibInstance inst = parseTsplib(text, "tiny.tsp");
+  EXPECT_EQ(inst.name, "tiny");
+  EXPECT_EQ(inst.dimension, 3);
+  EXPECT_EQ(inst.costs(0, 1), 5.0);  // sqrt(9 + 19.36) = 5.33 -> 5
+  EXPECT_EQ(inst.costs(0, 2), 3.0);  // 2.5 -> nint = 3
+  EXPECT_EQ(inst.costs(1, 2), 4.0);  // sqrt(9 + 3.61) = 3.55 -> 4
+}
+
+TEST(Tsplib, CeilAndAttDistances) {
+  const TsplibInstance ceil = parseTsplib(
+      "NAME: c\nTYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: CEIL_2D\nNODE_COORD_SECTION\n1 0 0\n2 1 1\nEOF\n", "c");
+  EXPECT_EQ(ceil.costs(0, 1), 2.0);  // ceil(1.414)
+  const TsplibInstance att = parseTsplib(
+      "NAME: a\nTYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: ATT\nNODE_COORD_SECTION\n1 0 0\n2 10 0\nEOF\n", "a");
+  // r = sqrt(100 / 10) = 3.162, nint = 3 < r -> 4
+  EXPECT_EQ(att.costs(0, 1), 4.0);
+}
+
+TEST(Tsplib, ExplicitMatrices) {
+  const TsplibInstance full = parseTsplib(
+      "NAME: f\nTYPE: ATSP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: FULL_MATRIX\n"
+      "EDGE_WEIGHT_SECTION\n0 1 2\n3 0 4\n5 6\n0\nEOF\n", "f");
+  EXPECT_EQ(full.costs(1, 0), 3.0);
+  EXPECT_EQ(full.costs(2, 1), 6.0);
+  EXPECT_FALSE(full.costs.isSymmetric());
+  const TsplibInstance upper = parseTsplib(
+      "NAME: u\nTYPE: TSP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: UPPER_ROW\n"
+      "EDGE_WEIGHT_SECTION\n7 8\n9\nEOF\n", "u");
+  EXPECT_EQ(upper.costs(0, 1), 7.0);
+  EXPECT_EQ(upper.costs(2, 0), 8.0);
+  EXPECT_EQ(upper.costs(2, 1), 9.0);
+  const TsplibInstance lower_diag = parseTsplib(
+      "NAME: l\nTYPE: TSP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: LOWER_DIAG_ROW\n"
+      "EDGE_WEIGHT_SECTION\n0 7 0 8 9 0\nEOF\n", "l");
+  EXPECT_EQ(lower_diag.costs(1, 0), 7.0);
+  EXPECT_EQ(lower_diag.costs(0, 2), 8.0);
+  EXPECT_EQ(lower_diag.costs(1, 2), 9.0);
+}
+
+TEST(Tsplib, BadFilesNameTheSourceAndLine) {
+  auto message = [](const char* text) {
+    try {
+      parseTsplib(text, "bad.tsp");
+    } catch (const FormatError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("NAME: x\nTYPE: TSP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: EUC_2D\nNODE_COORD_SECTION\n1 0 0\n2 1 1\n")
+                .find("bad.tsp:7: file ends while reading node id"),
+            std::string::npos);
+  EXPECT_NE(message("NAME: x\nFOO: 1\n").find("bad.tsp:2: unknown keyword 'FOO'"), std::string::npos);
+  EXPECT_NE(message("NAME: x\nTYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: XRAY\nNODE_COORD_SECTION\n1 0 0\n2 1 q\n")
+                .find("'q' is not a number"),
+            std::string::npos);
+  EXPECT_NE(message("NAME: x\nTYPE: TSP\nNODE_COORD_SECTION\n").find("DIMENSION missing"), std::string::npos);
+  EXPECT_NE(message("NAME: x\nTYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: XRAY\nNODE_COORD_SECTION\n1 0 0\n2 1 1\nEOF\n")
+                .find("EDGE_WEIGHT_TYPE 'XRAY' is not supported"),
+            std::string::npos);
+  EXPECT_THROW(readTsplib("/nonexistent/file.tsp"), IoError);
+}
+
+}  // namespace
+}  // namespace pose::planning
