@@ -13,4 +13,7 @@ using CommandRunner = std::function<int()>;
 /// `pose demo`: engine demo in the built-in room (scans → map → statistics, PLY).
 CommandRunner addDemoCommand(CLI::App& app);
 
+/// `pose tsp FILE`: TSPLIB instance → tour solver → length (or one JSON line).
+CommandRunner addTspCommand(CLI::App& app);
+
 }  // namespace pose::cli

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   CLI::App app{"POSE: pose-aware semantic exploration engine"};
   app.require_subcommand(1);
   const pose::cli::CommandRunner demo = pose::cli::addDemoCommand(app);
+  const pose::cli::CommandRunner tsp = pose::cli::addTspCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -17,6 +18,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (app.got_subcommand("demo")) return demo();
+    if (app.got_subcommand("tsp")) return tsp();
   } catch (const pose::Error& e) {
     std::fprintf(stderr, "pose: error: %s\n", e.what());
     return 1;
