@@ -7,6 +7,8 @@ find_package(embree 3 REQUIRED)
 find_package(tsl-robin-map REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(assimp REQUIRED)
 
 if(POSE_BUILD_TESTS)
   find_package(GTest REQUIRED)

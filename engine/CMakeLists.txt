@@ -37,8 +37,13 @@ pose_add_module(sensors
   PRIVATE_DEPS TBB::tbb)
 
 pose_add_module(sim
-  SOURCES src/sim/demo_world.cpp
-  PUBLIC_DEPS pose::sensors)
+  SOURCES src/sim/demo_world.cpp src/sim/scene_loader.cpp src/sim/mesh_import.cpp
+          src/sim/sim_world.cpp src/sim/spot.cpp src/sim/ground_truth.cpp
+  PUBLIC_DEPS pose::sensors
+  PRIVATE_DEPS yaml-cpp assimp::assimp TBB::tbb)
+# Built-in scenes are read from the source tree unless POSE_SCENES_DIR says otherwise.
+set_source_files_properties(src/sim/scene_loader.cpp PROPERTIES
+  COMPILE_DEFINITIONS POSE_SOURCE_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 
 pose_add_module(planning
   SOURCES src/planning/tsp/cost_matrix.cpp src/planning/tsp/held_karp.cpp

@@ -9,6 +9,8 @@ packages=(
   build-essential cmake pkg-config ccache
   # engine
   libeigen3-dev libtbb-dev libembree-dev robin-map-dev zlib1g-dev libpng-dev
+  # simulator: scene files, mesh import
+  libassimp-dev
   # command line and configuration
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   # tests and benchmarks (OctoMap is a peer in tests and benchmarks only)

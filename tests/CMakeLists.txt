@@ -24,3 +24,6 @@ pose_add_test(pose_sensors_test
 pose_add_test(pose_planning_test
   SOURCES planning/tsp_solver_test.cpp planning/tsplib_test.cpp
   DEPS pose::planning)
+pose_add_test(pose_sim_test
+  SOURCES sim/scene_test.cpp
+  DEPS pose::sim)

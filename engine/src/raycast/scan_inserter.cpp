@@ -263,6 +263,7 @@ ScanInsertStats ScanInserter::insert(const Vector3d& origin_W,
     voxels_occupied += n_occ;
   });
   if (dense) window.markClean();
+  last_touched_ = std::move(packed_blocks);
   stats.voxels_free = voxels_free;
   stats.voxels_occupied = voxels_occupied;
   stats.blocks_touched = blocks.size();

@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 #include <span>
+#include <vector>
 
 #include "pose/map/occupancy_map.hpp"
 
@@ -57,10 +58,15 @@ class ScanInserter {
   ScanInsertStats insert(const Vector3d& origin_W, std::span<const Vector3f> points_W,
                          map::OccupancyMap* map);
 
+  /// Packed indices (map::packBlock) of the blocks the last insert() updated, ascending:
+  /// lets incremental consumers (coverage, frontiers) look only at what changed.
+  const std::vector<uint64_t>& lastTouchedBlocks() const { return last_touched_; }
+
  private:
   struct Scratch;
   ScanInsertOptions options_;
   std::unique_ptr<Scratch> scratch_;
+  std::vector<uint64_t> last_touched_;
 };
 
 }  // namespace pose::raycast

@@ -1,0 +1,84 @@
+#pragma once
+/// Kinematic Spot (POSE Sec. V): planar base (x, y, ψ) plus body pitch θ and roll φ, moving
+/// at constant speed u and turn rate ω from the parameter profile. Motion is a sequence of
+/// segments whose durations are exact: a straight leg of length L takes L/u, an in-place
+/// turn of angle α takes |α|/ω, a posture change takes the slower of |Δθ|/θ̇ and |Δφ|/φ̇.
+#include <string>
+#include <vector>
+
+#include "pose/core/types.hpp"
+#include "pose/raycast/mesh_scene.hpp"
+
+namespace pose::sim {
+
+/// Robot parameters. Paper values: u, ω (Table "Summary of Key Parameters"), θ_max = 30°,
+/// φ_max = 20°. Ours (not in the paper): posture rates, hold time, body height and mounts,
+/// chosen from Spot's published dimensions (body 1.1 × 0.5 m, standing height 0.52 m).
+struct SpotParams {
+  double speed_mps = 1.2;
+  double turn_rate_radps = 0.6;
+  double pitch_max_rad = 30.0 * kDegToRad;
+  double roll_max_rad = 20.0 * kDegToRad;
+  double pitch_rate_radps = 30.0 * kDegToRad;  ///< body posture change rate
+  double roll_rate_radps = 30.0 * kDegToRad;
+  double posture_hold_s = 1.0;                 ///< dwell per posture observation
+  double body_height_m = 0.52;                 ///< body centre above the floor
+  Vector3d lidar_offset_B = Vector3d(0.0, 0.0, 0.18);   ///< LiDAR on top: 0.70 m when level
+  Vector3d camera_offset_B = Vector3d(0.15, 0.0, 0.28);  ///< omni camera mast
+  double footprint_length_m = 1.1;
+  double footprint_width_m = 0.5;
+
+  /// The `sim` or `real` profile (DESIGN.md §4). Throws InvalidArgument for another name.
+  static SpotParams forProfile(const std::string& profile);
+  /// Throws InvalidArgument naming the first non-positive rate or limit.
+  void validate() const;
+};
+
+/// Base pose and body posture. Angles in radians; θ < 0 pitches the nose up.
+struct SpotState {
+  double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0, pitch_rad = 0.0, roll_rad = 0.0;
+  /// Body-to-world transform: translation (x, y, body height), rotation R(ψ, θ, φ).
+  Isometry3d bodyPose(const SpotParams& p) const;
+  Isometry3d lidarPose(const SpotParams& p) const;
+  Isometry3d cameraPose(const SpotParams& p) const;
+};
+
+/// One motion segment; the state changes linearly from `from` to `to` over `duration_s`
+/// (yaw along the shorter way round).
+struct MotionSegment {
+  enum class Kind { kTurn, kDrive, kPosture, kHold };
+  Kind kind = Kind::kHold;
+  SpotState from, to;
+  double duration_s = 0.0;
+  SpotState at(double t_s) const;  ///< state t_s into the segment (clamped)
+  double distance_m() const { return std::hypot(to.x_m - from.x_m, to.y_m - from.y_m); }
+};
+
+/// Wraps an angle to (−π, π].
+double wrapAngle(double a);
+
+class SpotKinematics {
+ public:
+  explicit SpotKinematics(const SpotParams& params);
+  const SpotParams& params() const { return params_; }
+
+  /// Turn in place to face (x, y), then drive there. Nothing for a zero-length leg.
+  std::vector<MotionSegment> driveTo(const SpotState& from, double x_m, double y_m) const;
+  /// Turn in place to yaw ψ.
+  std::vector<MotionSegment> turnTo(const SpotState& from, double yaw_rad) const;
+  /// Posture observation: tilt to (θ, φ), hold, return level. Throws InvalidArgument if the
+  /// posture exceeds θ_max / φ_max.
+  std::vector<MotionSegment> observe(const SpotState& from, double pitch_rad, double roll_rad,
+                                     double hold_s) const;
+  void checkPosture(double pitch_rad, double roll_rad) const;
+
+ private:
+  SpotParams params_;
+};
+
+/// True if Spot's footprint rectangle at (x, y, ψ) touches scene geometry: horizontal rays
+/// along its four edges and two diagonals at three heights (0.1, 0.3, 0.6 m) hit something.
+bool footprintCollides(const raycast::MeshScene& scene, const SpotParams& p, double x_m, double y_m,
+                       double yaw_rad);
+
+}  // namespace pose::sim

@@ -1,0 +1,267 @@
+#include "pose/sim/ground_truth.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <deque>
+#include <map>
+
+#include "pose/core/rotation.hpp"
+#include "pose/raycast/scan_inserter.hpp"
+
+namespace pose::sim {
+namespace {
+
+/// A primitive of some object, with the world-to-part transform for inside tests.
+struct PlacedPart {
+  Isometry3d T_O_W;  // world -> object
+  Vector3d inv_scale;
+  Isometry3d T_P_O;  // (unscaled) object -> part
+  PartSpec::Shape shape;
+  Vector3d half;     // half extents in the part frame
+  AlignedBox3d box_W;
+  bool contains(const Vector3d& q_W) const {
+    const Vector3d q = T_P_O * (T_O_W * q_W).cwiseProduct(inv_scale);
+    if (shape == PartSpec::Shape::kBox) return (q.cwiseAbs().array() < half.array()).all();
+    return q.head<2>().norm() < half.x() && std::abs(q.z()) < half.z();
+  }
+};
+
+std::vector<PlacedPart> placedParts(const SceneSpec& scene) {
+  std::vector<PlacedPart> out;
+  for (const ObjectSpec& o : scene.objects) {
+    const Isometry3d T_W_O = o.pose.isometry();
+    for (const PartSpec& p : o.parts) {
+      PlacedPart pp;
+      pp.T_O_W = T_W_O.inverse();
+      pp.inv_scale = o.scale.cwiseInverse();
+      pp.T_P_O = isometryFromYawPitchRoll(p.center_O, p.yaw_rad, 0, 0).inverse();
+      pp.shape = p.shape;
+      pp.half = p.size_m / 2;
+      ObjectSpec single = o;  // world box of this part alone
+      single.parts = {p};
+      single.mesh_O.reset();
+      const AlignedBox3f b = single.worldMesh().bounds();
+      pp.box_W = AlignedBox3d(b.min().cast<double>(), b.max().cast<double>());
+      out.push_back(pp);
+    }
+  }
+  return out;
+}
+
+TargetTruth surfaceTruth(const ObjectSpec& o, const raycast::TriangleMesh& mesh_W,
+                         const std::vector<PlacedPart>& parts, const map::OccupancyMap& keys) {
+  const double res = keys.resolution();
+  const AlignedBox3f b = mesh_W.bounds();
+  const AlignedBox3d near_box(b.min().cast<double>() - Vector3d::Constant(res),
+                              b.max().cast<double>() + Vector3d::Constant(res));
+  std::vector<const PlacedPart*> nearby;
+  for (const PlacedPart& p : parts)
+    if (p.box_W.intersects(near_box)) nearby.push_back(&p);
+
+  std::map<std::tuple<int, int, int>, uint8_t> voxels;
+  const double spacing = res / 3.0;
+  for (const raycast::Triangle& t : mesh_W.triangles) {
+    const Vector3d a = mesh_W.vertices[t[0]].cast<double>(), bb = mesh_W.vertices[t[1]].cast<double>(),
+                   c = mesh_W.vertices[t[2]].cast<double>();
+    Vector3d n = (bb - a).cross(c - a);
+    if (n.norm() < 1e-12) continue;
+    n.normalize();
+    int axis = 0;
+    n.cwiseAbs().maxCoeff(&axis);
+    const double longest = std::max({(bb - a).norm(), (c - bb).norm(), (a - c).norm()});
+    const int m = std::max(1, static_cast<int>(std::ceil(longest / spacing)));
+    for (int i = 0; i <= m; ++i) {
+      for (int j = 0; i + j <= m; ++j) {
+        const Vector3d p = a + (bb - a) * (static_cast<double>(i) / m) + (c - a) * (static_cast<double>(j) / m);
+        const Vector3d q = p + n * (0.25 * res);
+        if (q.z() < 0.0) continue;  // resting on the floor
+        bool hidden = false;
+        for (const PlacedPart* part : nearby) {
+          if (part->contains(q)) {
+            hidden = true;
+            break;
+          }
+        }
+        if (hidden) continue;
+        const map::VoxelKey k = keys.keyOf(p);
+        voxels[{k.x(), k.y(), k.z()}] |= static_cast<uint8_t>(1u << axis);
+      }
+    }
+  }
+  TargetTruth truth;
+  truth.instance_id = o.instance_id;
+  truth.name = o.name;
+  truth.top_height_m = b.max().z();
+  for (const auto& [k, axes] : voxels) {
+    truth.voxels.push_back({map::VoxelKey(std::get<0>(k), std::get<1>(k), std::get<2>(k)), axes});
+  }
+  return truth;
+}
+
+/// Collision-free grid poses 4-connected to the start (breadth-first).
+std::vector<Eigen::Vector2d> reachableGrid(const SimWorld& world, const SpotParams& spot, double spacing) {
+  const SceneSpec& s = world.spec;
+  const int nx = std::max(1, static_cast<int>(s.size_m.x() / spacing));
+  const int ny = std::max(1, static_cast<int>(s.size_m.y() / spacing));
+  const double ox = (s.size_m.x() - (nx - 1) * spacing) / 2, oy = (s.size_m.y() - (ny - 1) * spacing) / 2;
+  auto centre = [&](int i, int j) { return Eigen::Vector2d(ox + i * spacing, oy + j * spacing); };
+  auto free_at = [&](const Eigen::Vector2d& p) {
+    return !footprintCollides(world.scene, spot, p.x(), p.y(), 0.0) &&
+           !footprintCollides(world.scene, spot, p.x(), p.y(), kPi / 2);
+  };
+  std::vector<int8_t> state(static_cast<size_t>(nx) * static_cast<size_t>(ny), -1);  // -1 unknown, 0 blocked, 1 free
+  auto free_cell = [&](int i, int j) {
+    int8_t& st = state[static_cast<size_t>(j) * static_cast<size_t>(nx) + static_cast<size_t>(i)];
+    if (st < 0) st = free_at(centre(i, j)) ? 1 : 0;
+    return st == 1;
+  };
+  // Start from the grid cell nearest to the first start pose that is free.
+  const Eigen::Vector2d start(s.starts.front().x_m, s.starts.front().y_m);
+  int si = -1, sj = -1;
+  double best = 1e300;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      if ((centre(i, j) - start).norm() < best && free_cell(i, j)) {
+        best = (centre(i, j) - start).norm();
+        si = i;
+        sj = j;
+      }
+  std::vector<Eigen::Vector2d> out;
+  if (si < 0) return out;
+  std::vector<uint8_t> seen(state.size(), 0);
+  std::deque<std::pair<int, int>> queue = {{si, sj}};
+  seen[static_cast<size_t>(sj) * static_cast<size_t>(nx) + static_cast<size_t>(si)] = 1;
+  while (!queue.empty()) {
+    const auto [i, j] = queue.front();
+    queue.pop_front();
+    out.push_back(centre(i, j));
+    const int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
+    for (int k = 0; k < 4; ++k) {
+      const int a = i + di[k], b = j + dj[k];
+      if (a < 0 || b < 0 || a >= nx || b >= ny) continue;
+      uint8_t& sn = seen[static_cast<size_t>(b) * static_cast<size_t>(nx) + static_cast<size_t>(a)];
+      if (sn || !free_cell(a, b) || !free_at((centre(i, j) + centre(a, b)) / 2)) continue;
+      sn = 1;
+      queue.emplace_back(a, b);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+size_t GroundTruth::targetVoxels() const {
+  size_t n = 0;
+  for (const TargetTruth& t : targets) n += t.voxels.size();
+  return n;
+}
+
+GroundTruth buildGroundTruth(const SimWorld& world, const SpotParams& spot, const GroundTruthOptions& options) {
+  GroundTruth truth;
+  truth.resolution_m = options.resolution_m;
+  map::OccupancyMap reference(map::OccupancyMapOptions{.resolution_m = options.resolution_m});
+  const std::vector<PlacedPart> parts = placedParts(world.spec);
+  for (size_t i = 0; i < world.spec.objects.size(); ++i) {
+    const ObjectSpec& o = world.spec.objects[i];
+    if (o.target) truth.targets.push_back(surfaceTruth(o, world.object_meshes_W[i], parts, reference));
+  }
+
+  // V: reference sweep from the reachable grid, level body.
+  const std::vector<Eigen::Vector2d> poses = reachableGrid(world, spot, options.sweep_spacing_m);
+  truth.sweep_poses = poses.size();
+  const sensors::LidarModel lidar(options.sweep_lidar);
+  raycast::ScanInserter inserter({.max_range_m = options.ray_range_m});
+  for (size_t k = 0; k < poses.size(); ++k) {
+    const SpotState st{poses[k].x(), poses[k].y(), 0.0, 0.0, 0.0};
+    const sensors::LidarScan scan = lidar.simulate(world.scene, st.lidarPose(spot), 0, k);
+    if (!scan.points_W.empty()) inserter.insert(scan.origin_W, scan.points_W, &reference);
+  }
+  const AlignedBox3d bounds = world.spec.bounds();
+  reference.forEachKnownVoxel([&](const map::VoxelKey& key, int16_t) {
+    if (!bounds.contains(reference.centerOf(key))) return;
+    auto& mask = truth.scene_volume[map::packBlock(map::blockOf(key))];
+    const int off = map::voxelOffset(key);
+    mask[static_cast<size_t>(off >> 6)] |= uint64_t{1} << (off & 63);
+    ++truth.scene_volume_voxels;
+  });
+  return truth;
+}
+
+CoverageTracker::CoverageTracker(const GroundTruth& truth) : truth_(&truth) {
+  observed_.resize(truth.targets.size());
+  observed_count_.assign(truth.targets.size(), 0);
+  for (uint32_t t = 0; t < truth.targets.size(); ++t) {
+    const auto& voxels = truth.targets[t].voxels;
+    observed_[t].assign(voxels.size(), 0);
+    surface_total_ += voxels.size();
+    for (uint32_t v = 0; v < voxels.size(); ++v) {
+      // Register under every block holding one of the keys that can confirm the voxel.
+      std::vector<uint64_t> blocks = {map::packBlock(map::blockOf(voxels[v].key))};
+      for (int axis = 0; axis < 3; ++axis) {
+        if (!(voxels[v].normal_axes & (1u << axis))) continue;
+        for (int sgn : {-1, 1}) {
+          map::VoxelKey k = voxels[v].key;
+          k[axis] += sgn;
+          blocks.push_back(map::packBlock(map::blockOf(k)));
+        }
+      }
+      std::sort(blocks.begin(), blocks.end());
+      blocks.erase(std::unique(blocks.begin(), blocks.end()), blocks.end());
+      for (uint64_t b : blocks) surface_by_block_[b].push_back({t, v});
+    }
+  }
+}
+
+void CoverageTracker::update(const map::OccupancyMap& map, const std::vector<uint64_t>& touched_blocks) {
+  map::OccupancyMap::ConstAccessor acc(map);
+  for (const uint64_t packed : touched_blocks) {
+    if (const auto it = surface_by_block_.find(packed); it != surface_by_block_.end()) {
+      for (const Ref& r : it->second) {
+        if (observed_[r.target][r.voxel]) continue;
+        const SurfaceVoxel& sv = truth_->targets[r.target].voxels[r.voxel];
+        bool seen = acc.state(sv.key) == map::VoxelState::kOccupied;
+        for (int axis = 0; axis < 3 && !seen; ++axis) {
+          if (!(sv.normal_axes & (1u << axis))) continue;
+          for (int sgn : {-1, 1}) {
+            map::VoxelKey k = sv.key;
+            k[axis] += sgn;
+            seen = seen || acc.state(k) == map::VoxelState::kOccupied;
+          }
+        }
+        if (seen) {
+          observed_[r.target][r.voxel] = 1;
+          ++observed_count_[r.target];
+          ++observed_total_;
+        }
+      }
+    }
+    if (const auto it = truth_->scene_volume.find(packed); it != truth_->scene_volume.end()) {
+      const map::OccupancyBlock* block = map.findBlock(map::unpackBlock(packed));
+      if (block == nullptr) continue;
+      uint32_t known = 0;
+      for (int v = 0; v < map::kVoxelsPerBlock; ++v) {
+        const bool in_v = (it->second[static_cast<size_t>(v >> 6)] >> (v & 63)) & 1u;
+        known += in_v && block->log_odds[static_cast<size_t>(v)] != map::kUnknownLogOdds;
+      }
+      uint32_t& before = known_in_block_[packed];
+      known_total_ = known_total_ + known - before;  // known voxels never become unknown
+      before = known;
+    }
+  }
+}
+
+double CoverageTracker::objectCoverage() const {
+  return surface_total_ == 0 ? 0.0 : static_cast<double>(observed_total_) / static_cast<double>(surface_total_);
+}
+double CoverageTracker::objectCoverage(size_t t) const {
+  const size_t n = truth_->targets[t].voxels.size();
+  return n == 0 ? 0.0 : static_cast<double>(observed_count_[t]) / static_cast<double>(n);
+}
+double CoverageTracker::sceneCoverage() const {
+  return truth_->scene_volume_voxels == 0
+             ? 0.0
+             : static_cast<double>(known_total_) / static_cast<double>(truth_->scene_volume_voxels);
+}
+
+}  // namespace pose::sim
