@@ -1,5 +1,6 @@
 # The `pose` command line: local verbs now, the gRPC server (`pose serve`) later.
-add_executable(pose cli/main.cpp cli/demo_command.cpp cli/tsp_command.cpp)
+add_executable(pose cli/main.cpp cli/demo_command.cpp cli/tsp_command.cpp
+               cli/sim_command.cpp)
 target_include_directories(pose PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pose PRIVATE pose::engine CLI11::CLI11 pose_warnings)
 install(TARGETS pose RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

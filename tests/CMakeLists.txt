@@ -25,5 +25,5 @@ pose_add_test(pose_planning_test
   SOURCES planning/tsp_solver_test.cpp planning/tsplib_test.cpp
   DEPS pose::planning)
 pose_add_test(pose_sim_test
-  SOURCES sim/scene_test.cpp
-  DEPS pose::sim)
+  SOURCES sim/scene_test.cpp sim/mission_test.cpp
+  DEPS pose::sim nlohmann_json::nlohmann_json)

@@ -3,15 +3,38 @@
 // the process exit code when run.
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <functional>
+#include <string>
 
 namespace pose::cli {
 
 /// A registered sub-command: call it after parsing when it was chosen.
 using CommandRunner = std::function<int()>;
 
-/// `pose demo`: engine demo in the built-in room (scans → map → statistics, PLY).
+/// `pose demo`: the main job — scripted inspection mission in factory_a → out/demo/.
 CommandRunner addDemoCommand(CLI::App& app);
+/// `pose room-demo`: engine demo in the built-in room (scans → map → statistics, PLY).
+CommandRunner addRoomDemoCommand(CLI::App& app);
+
+/// Options of a simulated mission (`pose sim`, and `pose demo` with its own defaults).
+struct SimArgs {
+  std::string scene = "factory_a";
+  std::string method = "scripted";
+  std::string tour;
+  uint64_t seed = 1;
+  std::string out_dir = "out/sim";
+  double time_limit_s = 1200.0;
+  double scan_rate_hz = 1.0;  // defaults = sim::MissionOptions'
+  int channels = 32;
+  int columns = 512;
+  double noise_m = 0.0;
+};
+void addSimOptions(CLI::App* cmd, SimArgs* args);
+int runSimWith(const SimArgs& args);
+
+/// `pose sim`: mission in a simulated scene → metrics.json, CSV, PNG, PLY.
+CommandRunner addSimCommand(CLI::App& app);
 
 /// `pose tsp FILE`: TSPLIB instance → tour solver → length (or one JSON line).
 CommandRunner addTspCommand(CLI::App& app);

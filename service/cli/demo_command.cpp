@@ -1,5 +1,6 @@
-// `pose demo`: simulate LiDAR scans along the built-in room's loop, insert them into the
-// occupancy map, print map statistics and throughput, and write the occupied voxels as PLY.
+// `pose room-demo`: the engine demo — simulate LiDAR scans along the built-in room's loop,
+// insert them into the occupancy map, print map statistics and throughput, write PLY.
+// `pose demo`: the main job — a scripted inspection mission in factory_a (pose sim).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -14,12 +15,13 @@
 #include "pose/raycast/scan_inserter.hpp"
 #include "pose/sensors/lidar_model.hpp"
 #include "pose/sim/demo_world.hpp"
+#include "pose/sim/scene_spec.hpp"
 
 namespace pose::cli {
 namespace {
 
 struct DemoArgs {
-  std::string out_dir = "out/demo";
+  std::string out_dir = "out/room_demo";
   int poses = 24;
   double resolution_m = 0.1;
   double max_range_m = 8.0;
@@ -90,8 +92,18 @@ int runDemo(const DemoArgs& args) {
 }  // namespace
 
 CommandRunner addDemoCommand(CLI::App& app) {
+  auto args = std::make_shared<SimArgs>();
+  args->scene = "factory_a";
+  args->tour = sim::builtinScenesDir() + "/tours/factory_a_inspection.yaml";
+  args->out_dir = "out/demo";
+  CLI::App* cmd = app.add_subcommand("demo", "Main demo: scripted inspection mission in factory_a");
+  addSimOptions(cmd, args.get());
+  return [args] { return runSimWith(*args); };
+}
+
+CommandRunner addRoomDemoCommand(CLI::App& app) {
   auto args = std::make_shared<DemoArgs>();
-  CLI::App* cmd = app.add_subcommand("demo", "Engine demo: scan the built-in room, build the map");
+  CLI::App* cmd = app.add_subcommand("room-demo", "Engine demo: scan the built-in room, build the map");
   cmd->add_option("--out", args->out_dir, "output folder")->capture_default_str();
   cmd->add_option("--poses", args->poses, "scan poses on the loop")->capture_default_str()
       ->check(CLI::Range(1, 10000));

@@ -11,6 +11,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   const pose::cli::CommandRunner demo = pose::cli::addDemoCommand(app);
   const pose::cli::CommandRunner tsp = pose::cli::addTspCommand(app);
+  const pose::cli::CommandRunner sim = pose::cli::addSimCommand(app);
+  const pose::cli::CommandRunner room_demo = pose::cli::addRoomDemoCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -19,6 +21,8 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("demo")) return demo();
     if (app.got_subcommand("tsp")) return tsp();
+    if (app.got_subcommand("sim")) return sim();
+    if (app.got_subcommand("room-demo")) return room_demo();
   } catch (const pose::Error& e) {
     std::fprintf(stderr, "pose: error: %s\n", e.what());
     return 1;

@@ -1,0 +1,88 @@
+#pragma once
+/// The mission loop: a tour source says what to do, Spot's kinematics say how long it takes,
+/// the LiDAR scans at its rate from the tilted body, scans go into the occupancy map, and
+/// the coverage metrics are sampled on simulated time (POSE Sec. V-B, DESIGN.md §6).
+///
+/// Termination (contract): scene coverage C_s > 90 % and grown by < 0.1 points over the
+/// last 30 s, or the 1200 s limit; effective terminal t_eff = start of that last 30 s window
+/// (finished), else the limit. A scripted tour that runs out first ends the mission there
+/// (finished = false, t_eff = that time). All reported metrics use data up to t_eff.
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pose/map/occupancy_map.hpp"
+#include "pose/sensors/lidar_model.hpp"
+#include "pose/sim/ground_truth.hpp"
+#include "pose/sim/sim_world.hpp"
+#include "pose/sim/spot.hpp"
+#include "pose/sim/tour.hpp"
+
+namespace pose::sim {
+
+struct MissionOptions {
+  double time_limit_s = 1200.0;
+  /// Mapping scans per second. Every posture hold also takes one scan when it starts, so
+  /// observations never depend on the scan phase.
+  double scan_rate_hz = 1.0;
+  double sample_period_s = 1.0;    ///< metrics time series step
+  double coverage_goal = 0.90;     ///< C_s threshold of the termination rule
+  double plateau_window_s = 30.0;
+  double plateau_growth = 0.001;   ///< 0.1 percentage points
+  double resolution_m = 0.1;
+  double ray_range_m = 8.0;        ///< ρ_max: scans are inserted up to this range
+  /// Mapping LiDAR: ±22.5° like the paper's, but 32 × 512 beams so that a 1200 s mission
+  /// simulates > 50× faster than real time on one core (effect on coverage measured in
+  /// docs/benchmarks.md).
+  sensors::LidarOptions lidar{.channels = 32, .columns = 512};
+  uint64_t seed = 1;
+};
+
+struct TimeSample {
+  double t_s = 0.0, c_o = 0.0, c_s = 0.0, dist_m = 0.0;
+  int n_post = 0;
+};
+
+struct ExecutedPosture {
+  double t_s;
+  SpotState state;  ///< base pose and the held posture
+};
+
+struct MissionResult {
+  std::string scene, method;
+  uint64_t seed = 0;
+  bool finished = false;   ///< the termination rule fired
+  std::string end_reason;  ///< "coverage", "time_limit" or "tour_end"
+  double t_end_s = 0.0;    ///< simulated time when the loop stopped
+  double t_eff_s = 0.0, l_eff_m = 0.0, c_o = 0.0, c_s = 0.0, auc_o_own = 0.0;
+  int n_post = 0;
+  double tokens_k = 0.0;   ///< VLM tokens (thousands); none for scripted tours
+  std::vector<TimeSample> timeseries;  ///< up to t_end
+  std::vector<SpotState> path;         ///< state at every scan
+  std::vector<ExecutedPosture> postures;
+  std::vector<double> target_coverage; ///< per target when the loop stopped (truth.targets order)
+  // Compute figures (wall clock; not part of the determinism contract).
+  double wall_s = 0.0, lidar_s = 0.0, insert_s = 0.0, coverage_s = 0.0;
+  size_t scans = 0, points = 0;
+  std::unique_ptr<map::OccupancyMap> map;
+};
+
+/// Called after every metrics sample (progress display).
+using ProgressFn = std::function<void(const TimeSample&, double wall_s)>;
+
+/// Called after every scan is inserted, with the map as it now is.
+using ScanFn = std::function<void(const map::OccupancyMap&, const SpotState&)>;
+
+MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const SpotParams& spot,
+                         TourSource& source, const MissionOptions& options, const ProgressFn& progress = {},
+                         const ScanFn& on_scan = {});
+
+/// Effective terminal of a C_s series per the contract rule; sets *finished. The series
+/// must be sampled every `period_s` from t = 0.
+double effectiveTerminal(const std::vector<TimeSample>& series, double period_s, double goal,
+                         double window_s, double growth, bool* finished);
+/// (1/T)∫₀ᵀ C_o dt by the trapezoid rule over samples up to T (T > 0).
+double areaUnderCoverage(const std::vector<TimeSample>& series, double t_end_s);
+
+}  // namespace pose::sim

@@ -1,0 +1,23 @@
+#pragma once
+/// Files a mission run writes (DESIGN.md §6): metrics.json (keys are a contract),
+/// timeseries.csv, topdown.png (the paper's trajectory-figure style) and the map as PLY.
+#include <filesystem>
+#include <string>
+
+#include "pose/sim/mission.hpp"
+
+namespace pose::sim {
+
+/// metrics.json: scene, method, seed, finished, t_eff_s, l_eff_m, n_post, c_o, c_s,
+/// tokens_k, auc_o_own, compute{...}, timeseries[{t, c_o, c_s, dist_m, n_post}], plus
+/// end_reason and per-target coverage. `compute` holds the only wall-clock figures.
+std::string metricsJson(const MissionResult& r, const GroundTruth& truth);
+/// Top-down view: free floor light, occupied (0.1–2.5 m) dark, unknown grey; targets as
+/// black squares, the path in blue, executed postures as red stars. `px_per_m` scale.
+void writeTopDownPng(const MissionResult& r, const SimWorld& world, const std::filesystem::path& path,
+                     double px_per_m = 10.0);
+/// Writes metrics.json, timeseries.csv, topdown.png and occupied_voxels.ply into `dir`.
+void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const GroundTruth& truth,
+                         const std::filesystem::path& dir);
+
+}  // namespace pose::sim

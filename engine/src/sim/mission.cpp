@@ -1,0 +1,200 @@
+#include "pose/sim/mission.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "pose/core/error.hpp"
+#include "pose/raycast/scan_inserter.hpp"
+
+namespace pose::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// Index of the sample at or just before time t.
+size_t sampleIndex(double t_s, double period_s) {
+  return static_cast<size_t>(std::floor(t_s / period_s + 1e-9));
+}
+
+/// Refuses a drive leg along which Spot's footprint would touch scene geometry (checked
+/// every 0.25 m), naming the tour step and the place.
+void checkFootprint(const SimWorld& world, const SpotParams& spot, const MotionSegment& seg, size_t step_no) {
+  const int n = std::max(1, static_cast<int>(std::ceil(seg.distance_m() / 0.25)));
+  for (int k = 0; k <= n; ++k) {
+    const SpotState s = seg.at(seg.duration_s * k / n);
+    if (footprintCollides(world.scene, spot, s.x_m, s.y_m, s.yaw_rad)) {
+      std::ostringstream os;
+      os << "tour step " << step_no << ": Spot's footprint hits the scene at (" << s.x_m << ", " << s.y_m
+         << ") on the way from (" << seg.from.x_m << ", " << seg.from.y_m << ") to (" << seg.to.x_m << ", "
+         << seg.to.y_m << ")";
+      throw InvalidArgument(os.str());
+    }
+  }
+}
+
+}  // namespace
+
+double effectiveTerminal(const std::vector<TimeSample>& series, double period_s, double goal, double window_s,
+                         double growth, bool* finished) {
+  *finished = false;
+  const size_t lag = static_cast<size_t>(std::llround(window_s / period_s));
+  for (size_t k = lag; k < series.size(); ++k) {
+    if (series[k].c_s > goal && series[k].c_s - series[k - lag].c_s < growth) {
+      *finished = true;
+      return series[k - lag].t_s;
+    }
+  }
+  return series.empty() ? 0.0 : series.back().t_s;
+}
+
+double areaUnderCoverage(const std::vector<TimeSample>& series, double t_end_s) {
+  if (series.empty() || t_end_s <= 0.0) return 0.0;
+  double area = 0.0;
+  for (size_t k = 1; k < series.size() && series[k - 1].t_s < t_end_s; ++k) {
+    const double t0 = series[k - 1].t_s, t1 = std::min(series[k].t_s, t_end_s);
+    const double c1 = series[k - 1].c_o +
+                      (series[k].c_o - series[k - 1].c_o) * (t1 - t0) / (series[k].t_s - series[k - 1].t_s);
+    area += 0.5 * (series[k - 1].c_o + c1) * (t1 - t0);
+  }
+  if (series.back().t_s < t_end_s) area += series.back().c_o * (t_end_s - series.back().t_s);
+  return area / t_end_s;
+}
+
+MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const SpotParams& spot,
+                         TourSource& source, const MissionOptions& o, const ProgressFn& progress,
+                         const ScanFn& on_scan) {
+  requireArgument(o.scan_rate_hz > 0, "MissionOptions", "scan_rate_hz", o.scan_rate_hz, "must be > 0");
+  requireArgument(o.sample_period_s > 0, "MissionOptions", "sample_period_s", o.sample_period_s, "must be > 0");
+  requireArgument(o.time_limit_s > 0, "MissionOptions", "time_limit_s", o.time_limit_s, "must be > 0");
+  requireArgument(std::abs(o.resolution_m - truth.resolution_m) < 1e-12, "MissionOptions", "resolution_m",
+                  o.resolution_m, "must equal the ground truth's resolution");
+  const auto wall0 = Clock::now();
+  const SpotKinematics kin(spot);
+  const sensors::LidarModel lidar(o.lidar);
+  MissionResult r;
+  r.scene = world.spec.name;
+  r.method = source.method();
+  r.seed = o.seed;
+  r.map = std::make_unique<map::OccupancyMap>(map::OccupancyMapOptions{.resolution_m = o.resolution_m});
+  raycast::ScanInserter inserter({.max_range_m = o.ray_range_m});
+  CoverageTracker coverage(truth);
+
+  const PlanarPose& start = world.spec.starts.front();
+  SpotState state{start.x_m, start.y_m, start.yaw_rad, 0.0, 0.0};
+  double t = 0.0, dist = 0.0;
+  const double scan_dt = 1.0 / o.scan_rate_hz;
+  size_t next_scan = 0;    // scan k at k · scan_dt
+  size_t next_sample = 0;  // sample k at k · sample_period
+  bool stop = false;
+
+  auto scanAt = [&](const SpotState& s, double ts) {
+    auto t0 = Clock::now();
+    const sensors::LidarScan scan = lidar.simulate(world.scene, s.lidarPose(spot), o.seed, r.scans);
+    r.lidar_s += since(t0);
+    if (!scan.points_W.empty()) {
+      t0 = Clock::now();
+      inserter.insert(scan.origin_W, scan.points_W, r.map.get());
+      r.insert_s += since(t0);
+      t0 = Clock::now();
+      coverage.update(*r.map, inserter.lastTouchedBlocks());
+      r.coverage_s += since(t0);
+    }
+    (void)ts;
+    if (on_scan) on_scan(*r.map, s);
+    r.path.push_back(s);
+    ++r.scans;
+    r.points += scan.points_W.size();
+  };
+  auto sample = [&](double ts, double dist_now) {
+    TimeSample smp{ts, coverage.objectCoverage(), coverage.sceneCoverage(), dist_now, r.n_post};
+    r.timeseries.push_back(smp);
+    if (progress) progress(smp, since(wall0));
+    bool fin = false;
+    effectiveTerminal(r.timeseries, o.sample_period_s, o.coverage_goal, o.plateau_window_s, o.plateau_growth, &fin);
+    if (fin) {
+      stop = true;
+      r.end_reason = "coverage";
+    }
+  };
+  // Advances simulated time through one motion segment, scanning and sampling on schedule.
+  auto run = [&](const MotionSegment& seg) {
+    if (seg.kind == MotionSegment::Kind::kHold && !stop) scanAt(seg.from, t);  // the observation
+    const double t_end = std::min(t + seg.duration_s, o.time_limit_s);
+    const double dist0 = dist;
+    while (!stop) {
+      const double ts = static_cast<double>(next_scan) * scan_dt;
+      const double tm = static_cast<double>(next_sample) * o.sample_period_s;
+      const double tn = std::min(ts, tm);
+      if (tn > t_end + 1e-12) break;
+      const double local = tn - t;
+      const double frac = seg.duration_s > 0 ? std::clamp(local / seg.duration_s, 0.0, 1.0) : 1.0;
+      if (ts <= tm) {
+        scanAt(seg.at(local), ts);
+        ++next_scan;
+      } else {
+        sample(tm, dist0 + frac * seg.distance_m());
+        ++next_sample;
+      }
+    }
+    const double frac = seg.duration_s > 0 ? std::clamp((t_end - t) / seg.duration_s, 0.0, 1.0) : 1.0;
+    state = seg.at(t_end - t);
+    dist = dist0 + frac * seg.distance_m();
+    t = t_end;
+    if (t >= o.time_limit_s - 1e-12 && !stop) {
+      stop = true;
+      r.end_reason = "time_limit";
+    }
+  };
+
+  size_t step_no = 0;
+  while (!stop) {
+    const MissionView view{t, state, r.map.get(), coverage.objectCoverage(), coverage.sceneCoverage()};
+    const std::optional<TourStep> step = source.next(view);
+    if (!step) {
+      // Tour over: take the last sample at the current time and end.
+      if (static_cast<double>(next_sample) * o.sample_period_s <= t + 1e-12) {
+        run(MotionSegment{MotionSegment::Kind::kHold, state, state, 0.0});
+      }
+      if (!stop) r.end_reason = "tour_end";
+      break;
+    }
+    ++step_no;
+    std::vector<MotionSegment> segs;
+    switch (step->kind) {
+      case TourStep::Kind::kMove: segs = kin.driveTo(state, step->x_m, step->y_m); break;
+      case TourStep::Kind::kTurn: segs = kin.turnTo(state, step->yaw_rad); break;
+      case TourStep::Kind::kObserve: segs = kin.observe(state, step->pitch_rad, step->roll_rad, step->hold_s); break;
+    }
+    for (const MotionSegment& seg : segs) {
+      if (seg.kind == MotionSegment::Kind::kDrive) checkFootprint(world, spot, seg, step_no);
+    }
+    for (const MotionSegment& seg : segs) {
+      if (stop) break;
+      if (seg.kind == MotionSegment::Kind::kHold) {
+        ++r.n_post;
+        r.postures.push_back({t, seg.from});
+      }
+      run(seg);
+    }
+  }
+  r.t_end_s = t;
+  // Metrics up to the effective terminal.
+  bool finished = false;
+  r.t_eff_s = effectiveTerminal(r.timeseries, o.sample_period_s, o.coverage_goal, o.plateau_window_s,
+                                o.plateau_growth, &finished);
+  r.finished = finished;
+  if (!finished) r.t_eff_s = std::min(t, o.time_limit_s);
+  const size_t k = std::min(sampleIndex(r.t_eff_s, o.sample_period_s), r.timeseries.size() - 1);
+  r.c_o = r.timeseries[k].c_o;
+  r.c_s = r.timeseries[k].c_s;
+  r.l_eff_m = r.timeseries[k].dist_m;
+  r.n_post = r.timeseries[k].n_post;
+  r.auc_o_own = areaUnderCoverage(r.timeseries, r.t_eff_s);
+  for (size_t i = 0; i < truth.targets.size(); ++i) r.target_coverage.push_back(coverage.objectCoverage(i));
+  r.wall_s = since(wall0);
+  return r;
+}
+
+}  // namespace pose::sim

@@ -1,0 +1,117 @@
+#include "pose/sim/mission_output.hpp"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <fstream>
+
+#include "pose/core/error.hpp"
+#include "pose/map/map_export.hpp"
+
+namespace pose::sim {
+namespace {
+
+void writeText(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw IoError("cannot write '" + path.string() + "'");
+}
+
+}  // namespace
+
+std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
+  nlohmann::ordered_json j;
+  j["scene"] = r.scene;
+  j["method"] = r.method;
+  j["seed"] = r.seed;
+  j["finished"] = r.finished;
+  j["end_reason"] = r.end_reason;
+  j["t_eff_s"] = r.t_eff_s;
+  j["l_eff_m"] = r.l_eff_m;
+  j["n_post"] = r.n_post;
+  j["c_o"] = r.c_o;
+  j["c_s"] = r.c_s;
+  j["tokens_k"] = r.tokens_k;
+  j["auc_o_own"] = r.auc_o_own;
+  nlohmann::ordered_json targets = nlohmann::ordered_json::array();
+  for (size_t i = 0; i < truth.targets.size(); ++i) {
+    targets.push_back({{"name", truth.targets[i].name},
+                       {"instance_id", truth.targets[i].instance_id},
+                       {"surface_voxels", truth.targets[i].voxels.size()},
+                       {"coverage_at_end", i < r.target_coverage.size() ? r.target_coverage[i] : 0.0}});
+  }
+  j["targets"] = targets;
+  j["scene_volume_voxels"] = truth.scene_volume_voxels;
+  const double sim_s = r.t_end_s;
+  j["compute"] = {{"wall_s", r.wall_s},
+                  {"sim_s", sim_s},
+                  {"speedup", r.wall_s > 0 ? sim_s / r.wall_s : 0.0},
+                  {"lidar_s", r.lidar_s},
+                  {"insert_s", r.insert_s},
+                  {"coverage_s", r.coverage_s},
+                  {"scans", r.scans},
+                  {"points", r.points}};
+  nlohmann::ordered_json series = nlohmann::ordered_json::array();
+  for (const TimeSample& s : r.timeseries) {
+    series.push_back({{"t", s.t_s}, {"c_o", s.c_o}, {"c_s", s.c_s}, {"dist_m", s.dist_m}, {"n_post", s.n_post}});
+  }
+  j["timeseries"] = series;
+  return j.dump(2) + "\n";
+}
+
+void writeTopDownPng(const MissionResult& r, const SimWorld& world, const std::filesystem::path& path,
+                     double px_per_m) {
+  const int w = static_cast<int>(std::ceil(world.spec.size_m.x() * px_per_m));
+  const int h = static_cast<int>(std::ceil(world.spec.size_m.y() * px_per_m));
+  // Per column: 0 unknown, 1 free, 2 occupied (in the obstacle band 0.1–2.5 m).
+  cv::Mat state(h, w, CV_8UC1, cv::Scalar(0));
+  const map::OccupancyMap& m = *r.map;
+  auto pixel = [&](double x, double y) {
+    return cv::Point(static_cast<int>(x * px_per_m), h - 1 - static_cast<int>(y * px_per_m));
+  };
+  m.forEachKnownVoxel([&](const map::VoxelKey& key, int16_t raw) {
+    const Vector3d c = m.centerOf(key);
+    const cv::Point p = pixel(c.x(), c.y());
+    if (p.x < 0 || p.y < 0 || p.x >= w || p.y >= h) return;
+    uint8_t& s = state.at<uint8_t>(p);
+    const bool occ = m.stateOf(raw) == map::VoxelState::kOccupied && c.z() > 0.1 && c.z() < 2.5;
+    s = std::max<uint8_t>(s, occ ? 2 : 1);
+  });
+  cv::Mat img(h, w, CV_8UC3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const uint8_t s = state.at<uint8_t>(y, x);
+      img.at<cv::Vec3b>(y, x) = s == 2 ? cv::Vec3b(60, 60, 60) : (s == 1 ? cv::Vec3b(245, 245, 245) : cv::Vec3b(170, 170, 170));
+    }
+  for (size_t i = 0; i < world.spec.objects.size(); ++i) {
+    if (!world.spec.objects[i].target) continue;
+    const AlignedBox3f b = world.object_meshes_W[i].bounds();
+    cv::rectangle(img, pixel(b.min().x(), b.min().y()), pixel(b.max().x(), b.max().y()), cv::Scalar(0, 0, 0),
+                  std::max(1, static_cast<int>(px_per_m / 10)));
+  }
+  std::vector<cv::Point> path_px;
+  for (const SpotState& s : r.path) path_px.push_back(pixel(s.x_m, s.y_m));
+  if (path_px.size() > 1) cv::polylines(img, path_px, false, cv::Scalar(200, 80, 0), 2, cv::LINE_AA);
+  for (const ExecutedPosture& p : r.postures) {
+    cv::drawMarker(img, pixel(p.state.x_m, p.state.y_m), cv::Scalar(0, 0, 230), cv::MARKER_STAR,
+                   static_cast<int>(px_per_m * 1.2), 2, cv::LINE_AA);
+  }
+  if (!cv::imwrite(path.string(), img)) throw IoError("cannot write '" + path.string() + "'");
+}
+
+void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const GroundTruth& truth,
+                         const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir);
+  writeText(dir / "metrics.json", metricsJson(r, truth));
+  std::ostringstream csv;
+  csv << "t_s,c_o,c_s,dist_m,n_post\n";
+  for (const TimeSample& s : r.timeseries) {
+    csv << s.t_s << ',' << s.c_o << ',' << s.c_s << ',' << s.dist_m << ',' << s.n_post << '\n';
+  }
+  writeText(dir / "timeseries.csv", csv.str());
+  writeTopDownPng(r, world, dir / "topdown.png");
+  map::writeVoxelsPly(*r.map, map::VoxelState::kOccupied, dir / "occupied_voxels.ply");
+}
+
+}  // namespace pose::sim

@@ -1,0 +1,90 @@
+// `pose sim`: run a mission in a built-in or file scene and write its outputs.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <unistd.h>
+
+#include "cli/commands.hpp"
+#include "pose/core/error.hpp"
+#include "pose/sim/mission_output.hpp"
+
+namespace pose::cli {
+namespace {
+
+int runSim(const SimArgs& a) {
+  sim::SceneSpec spec = std::filesystem::exists(a.scene) ? sim::loadSceneFile(a.scene) : sim::loadBuiltinScene(a.scene);
+  if (a.method != "scripted") {
+    throw InvalidArgument("pose sim: method '" + a.method + "' is not available yet (only 'scripted')");
+  }
+  if (a.tour.empty()) throw InvalidArgument("pose sim: --method scripted needs --tour FILE");
+  sim::ScriptedTour tour(sim::loadTourFile(a.tour));
+  const sim::SpotParams spot = sim::SpotParams::forProfile(spec.profile);
+  sim::MissionOptions options;
+  options.seed = a.seed;
+  options.time_limit_s = a.time_limit_s;
+  options.scan_rate_hz = a.scan_rate_hz;
+  options.ray_range_m = spec.profile == "real" ? 3.5 : 8.0;  // ρ_max (DESIGN.md §4)
+  options.lidar.channels = a.channels;
+  options.lidar.columns = a.columns;
+  options.lidar.range_noise_std_m = a.noise_m;
+
+  std::printf("pose sim: scene %s (%.1f x %.1f m, %zu objects), method %s, seed %llu\n", spec.name.c_str(),
+              spec.size_m.x(), spec.size_m.y(), spec.objects.size(), a.method.c_str(),
+              static_cast<unsigned long long>(a.seed));
+  const sim::SimWorld world = sim::buildWorld(std::move(spec));
+  sim::GroundTruthOptions gt_options;
+  gt_options.ray_range_m = options.ray_range_m;
+  gt_options.sweep_spacing_m = world.spec.profile == "real" ? 1.0 : 2.0;
+  const sim::GroundTruth truth = sim::buildGroundTruth(world, spot, gt_options);
+  std::printf("ground truth: %zu targets, %zu surface voxels; scene volume V = %zu voxels from %zu sweep poses\n",
+              truth.targets.size(), truth.targetVoxels(), truth.scene_volume_voxels, truth.sweep_poses);
+
+  const bool tty = isatty(fileno(stdout)) != 0;
+  double last_print = -1e9;
+  auto progress = [&](const sim::TimeSample& s, double wall_s) {
+    if (!tty && s.t_s - last_print < 60.0) return;
+    last_print = s.t_s;
+    std::printf("%s  t %6.0f s  C_o %5.1f %%  C_s %5.1f %%  dist %6.1f m  postures %3d  %5.0fx real time%s",
+                tty ? "\r" : "", s.t_s, 100 * s.c_o, 100 * s.c_s, s.dist_m, s.n_post,
+                wall_s > 0 ? s.t_s / wall_s : 0.0, tty ? "" : "\n");
+    std::fflush(stdout);
+  };
+  const sim::MissionResult r = sim::runMission(world, truth, spot, tour, options, progress);
+  if (tty) std::printf("\n");
+  sim::writeMissionOutputs(r, world, truth, a.out_dir);
+  std::printf("end: %s at %.0f s; t_eff %.0f s, C_o %.1f %%, C_s %.1f %%, AUC_o %.3f, %.0f m, %d postures\n",
+              r.end_reason.c_str(), r.t_end_s, r.t_eff_s, 100 * r.c_o, 100 * r.c_s, r.auc_o_own, r.l_eff_m,
+              r.n_post);
+  std::printf("compute: %.1f s wall for %.0f s simulated (%.0fx real time); %zu scans, %.2f M points\n", r.wall_s,
+              r.t_end_s, r.t_end_s / r.wall_s, r.scans, static_cast<double>(r.points) / 1e6);
+  std::printf("wrote %s/{metrics.json, timeseries.csv, topdown.png, occupied_voxels.ply}\n", a.out_dir.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void addSimOptions(CLI::App* cmd, SimArgs* a) {
+  cmd->add_option("--scene", a->scene, "built-in scene name or scene file")->capture_default_str();
+  cmd->add_option("--method", a->method, "tour source (scripted)")->capture_default_str();
+  cmd->add_option("--tour", a->tour, "tour file for --method scripted");
+  cmd->add_option("--seed", a->seed, "random seed")->capture_default_str();
+  cmd->add_option("--out", a->out_dir, "output folder")->capture_default_str();
+  cmd->add_option("--time-limit", a->time_limit_s, "mission time limit (s)")->capture_default_str();
+  cmd->add_option("--scan-rate", a->scan_rate_hz, "LiDAR scans per second")->capture_default_str();
+  cmd->add_option("--channels", a->channels, "LiDAR channels")->capture_default_str();
+  cmd->add_option("--columns", a->columns, "LiDAR columns")->capture_default_str();
+  cmd->add_option("--noise", a->noise_m, "LiDAR range noise sigma (m)")->capture_default_str();
+}
+
+CommandRunner addSimCommand(CLI::App& app) {
+  auto args = std::make_shared<SimArgs>();
+  CLI::App* cmd = app.add_subcommand("sim", "Run a mission in a simulated scene");
+  addSimOptions(cmd, args.get());
+  return [args] { return runSim(*args); };
+}
+
+int runSimWith(const SimArgs& args) { return runSim(args); }
+
+}  // namespace pose::cli

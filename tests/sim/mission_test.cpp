@@ -1,0 +1,196 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "pose/core/error.hpp"
+#include "pose/sim/mission.hpp"
+#include "pose/sim/mission_output.hpp"
+
+namespace pose::sim {
+namespace {
+
+constexpr double kTimeToleranceS = 1e-9;
+
+TEST(SpotKinematics, StraightLegTakesLengthOverSpeed) {
+  const SpotParams p;
+  const SpotKinematics kin(p);
+  const SpotState start{1.0, 2.0, 0.0, 0.0, 0.0};
+  const std::vector<MotionSegment> segs = kin.driveTo(start, 7.0, 2.0);  // already facing +x
+  ASSERT_EQ(segs.size(), 1u);
+  EXPECT_NEAR(segs[0].duration_s, 6.0 / p.speed_mps, kTimeToleranceS);
+  EXPECT_NEAR(segs[0].at(segs[0].duration_s / 2).x_m, 4.0, 1e-12);
+}
+
+TEST(SpotKinematics, InPlaceTurnTakesAngleOverTurnRate) {
+  const SpotParams p = SpotParams::forProfile("real");
+  const SpotKinematics kin(p);
+  const std::vector<MotionSegment> segs = kin.turnTo({0, 0, 0.3, 0, 0}, 0.3 + 2.0);
+  ASSERT_EQ(segs.size(), 1u);
+  EXPECT_NEAR(segs[0].duration_s, 2.0 / 0.5, kTimeToleranceS);
+  // The shorter way round: from 170° to -170° is a 20° turn.
+  const auto wrap = kin.turnTo({0, 0, 170 * kDegToRad, 0, 0}, -170 * kDegToRad);
+  EXPECT_NEAR(wrap[0].duration_s, 20 * kDegToRad / 0.5, 1e-9);
+  // Driving sideways first turns, then drives.
+  const auto leg = kin.driveTo({0, 0, 0, 0, 0}, 0.0, 3.0);
+  ASSERT_EQ(leg.size(), 2u);
+  EXPECT_NEAR(leg[0].duration_s, (kPi / 2) / 0.5, kTimeToleranceS);
+  EXPECT_NEAR(leg[1].duration_s, 3.0 / 0.8, kTimeToleranceS);
+}
+
+TEST(SpotKinematics, PosturesBeyondTheBodyLimitsAreRefused) {
+  const SpotKinematics kin{SpotParams{}};
+  EXPECT_THROW(kin.observe({}, -31 * kDegToRad, 0, 1), InvalidArgument);
+  EXPECT_THROW(kin.observe({}, 0, 21 * kDegToRad, 1), InvalidArgument);
+  const auto segs = kin.observe({}, -30 * kDegToRad, 20 * kDegToRad, 1.5);
+  ASSERT_EQ(segs.size(), 3u);  // tilt, hold, level
+  EXPECT_NEAR(segs[0].duration_s, 1.0, kTimeToleranceS);  // 30° at 30°/s (roll 20° is faster)
+  EXPECT_NEAR(segs[1].duration_s, 1.5, kTimeToleranceS);
+  EXPECT_NEAR(segs[2].to.pitch_rad, 0.0, 1e-15);
+}
+
+TEST(Metrics, EffectiveTerminalAndAucOnHandComputedSeries) {
+  // C_s: 0.5 at t=0, rising 0.1/s to 0.95 at t=4.5 ... sampled every 1 s, then flat.
+  std::vector<TimeSample> s;
+  for (int t = 0; t <= 40; ++t) s.push_back({double(t), t < 10 ? 0.1 * t : 1.0, std::min(0.5 + 0.1 * t, 0.95), 0, 0});
+  bool finished = false;
+  // Window 30 s: first k with C_s > 0.9 and growth < 0.001 over 30 s is k = 35 (k-30 = 5,
+  // C_s(5) = 0.95 = C_s(35)); the effective terminal is the window's start, t = 5.
+  EXPECT_DOUBLE_EQ(effectiveTerminal(s, 1.0, 0.9, 30.0, 0.001, &finished), 5.0);
+  EXPECT_TRUE(finished);
+  // Never above the goal: not finished, terminal = last sample.
+  for (auto& x : s) x.c_s = 0.5;
+  EXPECT_DOUBLE_EQ(effectiveTerminal(s, 1.0, 0.9, 30.0, 0.001, &finished), 40.0);
+  EXPECT_FALSE(finished);
+  // AUC over [0, 10] of C_o = 0.1 t is 0.5; over [0, 20] it is (5 + 10) / 20 = 0.75.
+  EXPECT_NEAR(areaUnderCoverage(s, 10.0), 0.5, 1e-12);
+  EXPECT_NEAR(areaUnderCoverage(s, 20.0), 0.75, 1e-12);
+  EXPECT_NEAR(areaUnderCoverage(s, 4.5), 0.225, 1e-12);  // interpolated inside a step
+}
+
+/// A 12 × 12 m room with one tall target: a 2 × 1 × 1 m base with a 3.5 m column whose top
+/// the level LiDAR cannot see from 3 m.
+SimWorld oneTargetWorld() {
+  return buildWorld(parseScene(
+      "name: one_target\nsize: [12, 12]\nheight: 5\nstarts: [{x: 2, y: 6}]\n"
+      "objects:\n"
+      "  - name: tower\n    id: 1\n    class: machine\n    target: true\n    pose: {x: 6, y: 6}\n"
+      "    parts:\n      - {name: base, box: [2, 1, 1], at: [0, 0, 0.5]}\n"
+      "      - {name: column, box: [0.5, 0.5, 3.5], at: [0.5, 0, 1.75]}\n",
+      "one_target.yaml", "."));
+}
+
+/// Eight viewpoints on a circle of radius 3 m around (6, 6), facing the centre, each with a
+/// posture observation.
+std::vector<TourStep> circleTour(double pitch_rad) {
+  std::vector<TourStep> steps;
+  for (int k = 0; k < 8; ++k) {
+    const double a = kPi + 2 * kPi * k / 8;
+    steps.push_back({TourStep::Kind::kMove, 6 + 3 * std::cos(a), 6 + 3 * std::sin(a)});
+    steps.push_back({TourStep::Kind::kTurn, 0, 0, a + kPi});
+    steps.push_back({TourStep::Kind::kObserve, 0, 0, 0, pitch_rad, 0.0, 1.0});
+  }
+  return steps;
+}
+
+TEST(Mission, CoverageRisesMonotonicallyAndMatchesAnIndependentRecount) {
+  const SimWorld world = oneTargetWorld();
+  const SpotParams spot;
+  const GroundTruth truth = buildGroundTruth(world, spot, {});
+  ASSERT_EQ(truth.targets.size(), 1u);
+  std::vector<TourStep> steps = circleTour(0.0);  // level circle ...
+  for (const TourStep& s : circleTour(-30 * kDegToRad)) steps.push_back(s);  // ... then pitched up
+  // Independent reference: after every scan, test every surface voxel against the whole map
+  // (no touched-block bookkeeping): seen if it, or a neighbour along one of its normal axes,
+  // is occupied; once seen, it stays seen (S_o(t) accumulates).
+  const std::vector<SurfaceVoxel>& surface = truth.targets[0].voxels;
+  std::vector<uint8_t> seen(surface.size(), 0);
+  auto recount = [&](const map::OccupancyMap& m, const SpotState&) {
+    for (size_t i = 0; i < surface.size(); ++i) {
+      bool hit = m.state(surface[i].key) == map::VoxelState::kOccupied;
+      for (int axis = 0; axis < 3; ++axis) {
+        if (!(surface[i].normal_axes & (1 << axis))) continue;
+        for (int sgn : {-1, 1}) {
+          map::VoxelKey k = surface[i].key;
+          k[axis] += sgn;
+          hit = hit || m.state(k) == map::VoxelState::kOccupied;
+        }
+      }
+      seen[i] |= hit;
+    }
+  };
+  ScriptedTour tour(steps);
+  const MissionResult r = runMission(world, truth, spot, tour, {}, {}, recount);
+  ASSERT_GT(r.timeseries.size(), 10u);
+  for (size_t k = 1; k < r.timeseries.size(); ++k) {
+    EXPECT_GE(r.timeseries[k].c_o, r.timeseries[k - 1].c_o);
+    EXPECT_GE(r.timeseries[k].c_s, r.timeseries[k - 1].c_s);
+  }
+  const double reference =
+      static_cast<double>(std::count(seen.begin(), seen.end(), 1)) / static_cast<double>(surface.size());
+  EXPECT_NEAR(r.target_coverage[0], reference, 1e-12);
+  EXPECT_NEAR(r.timeseries.back().c_o, reference, 1e-12);
+  EXPECT_EQ(r.n_post, 16);
+  EXPECT_EQ(r.end_reason, "tour_end");
+
+  // The pitched circle sees the column top that the level circle could not.
+  size_t level_end = 0;
+  for (size_t k = 0; k < r.timeseries.size(); ++k)
+    if (r.timeseries[k].n_post <= 8) level_end = k;
+  EXPECT_GT(r.timeseries.back().c_o, r.timeseries[level_end].c_o + 0.02);
+}
+
+TEST(Mission, SameSeedGivesIdenticalMetricsApartFromComputeFigures) {
+  const SimWorld world = oneTargetWorld();
+  const SpotParams spot;
+  const GroundTruth truth = buildGroundTruth(world, spot, {});
+  auto metrics = [&](uint64_t seed) {
+    ScriptedTour tour(circleTour(-15 * kDegToRad));
+    MissionOptions o;
+    o.seed = seed;
+    o.lidar.range_noise_std_m = 0.03;  // the seed matters
+    nlohmann::json j = nlohmann::json::parse(metricsJson(runMission(world, truth, spot, tour, o), truth));
+    j.erase("compute");
+    return j.dump();
+  };
+  EXPECT_EQ(metrics(5), metrics(5));
+  EXPECT_NE(metrics(5), metrics(6));
+}
+
+TEST(Mission, ATourThroughAnObstacleIsRefusedNamingTheStep) {
+  const SimWorld world = oneTargetWorld();
+  const SpotParams spot;
+  const GroundTruth truth = buildGroundTruth(world, spot, {});
+  ScriptedTour tour({{TourStep::Kind::kMove, 3, 6}, {TourStep::Kind::kMove, 10, 6}});
+  try {
+    runMission(world, truth, spot, tour, {});
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("tour step 2"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TourFiles, ParseAndRejectBadSteps) {
+  const std::vector<TourStep> steps =
+      parseTour("steps:\n  - move: [1, 2]\n  - turn_deg: 90\n  - observe: {pitch_deg: -30, hold_s: 2}\n", "t.yaml");
+  ASSERT_EQ(steps.size(), 3u);
+  EXPECT_EQ(steps[2].kind, TourStep::Kind::kObserve);
+  EXPECT_NEAR(steps[2].pitch_rad, -30 * kDegToRad, 1e-12);
+  auto message = [](const std::string& yaml) {
+    try {
+      parseTour(yaml, "t.yaml");
+    } catch (const FormatError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("steps:\n  - move: [1]\n").find("t.yaml:2: step 1: 'move' must be [x, y]"), std::string::npos);
+  EXPECT_NE(message("steps:\n  - jump: 3\n").find("unknown step 'jump'"), std::string::npos);
+  EXPECT_NE(message("steps:\n  - observe: {pitch: 3}\n").find("unknown key 'pitch'"), std::string::npos);
+  EXPECT_NE(message("nothing: 1\n").find("needs a 'steps' list"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace pose::sim
