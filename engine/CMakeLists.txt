@@ -32,8 +32,8 @@ pose_add_module(raycast
   PRIVATE_DEPS TBB::tbb embree)
 
 pose_add_module(sensors
-  SOURCES src/sensors/lidar_model.cpp
-  PUBLIC_DEPS pose::raycast
+  SOURCES src/sensors/lidar_model.cpp src/sensors/omni_camera.cpp
+  PUBLIC_DEPS pose::raycast opencv_core
   PRIVATE_DEPS TBB::tbb)
 
 pose_add_module(sim

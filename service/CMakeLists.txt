@@ -2,5 +2,5 @@
 add_executable(pose cli/main.cpp cli/demo_command.cpp cli/tsp_command.cpp
                cli/sim_command.cpp)
 target_include_directories(pose PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pose PRIVATE pose::engine CLI11::CLI11 pose_warnings)
+target_link_libraries(pose PRIVATE pose::engine CLI11::CLI11 opencv_imgcodecs pose_warnings)
 install(TARGETS pose RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -6,6 +6,8 @@
 
 #include <unistd.h>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "cli/commands.hpp"
 #include "pose/core/error.hpp"
 #include "pose/sim/mission_output.hpp"
@@ -51,7 +53,17 @@ int runSim(const SimArgs& a) {
                 wall_s > 0 ? s.t_s / wall_s : 0.0, tty ? "" : "\n");
     std::fflush(stdout);
   };
-  const sim::MissionResult r = sim::runMission(world, truth, spot, tour, options, progress);
+  // Camera frames of the posture observations, for viewing.
+  const std::filesystem::path frames = std::filesystem::path(a.out_dir) / "frames";
+  std::filesystem::create_directories(frames);
+  auto observation = [&](const sensors::CameraFrame& f, int k) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "obs_%03d", k);
+    cv::imwrite((frames / (std::string(name) + "_rgb.png")).string(), f.rgb);
+    cv::imwrite((frames / (std::string(name) + "_instance.png")).string(), sensors::colorizeInstances(f.instance));
+  };
+  const sim::MissionResult r =
+      sim::runMission(world, truth, spot, tour, options, {.progress = progress, .on_observation = observation});
   if (tty) std::printf("\n");
   sim::writeMissionOutputs(r, world, truth, a.out_dir);
   std::printf("end: %s at %.0f s; t_eff %.0f s, C_o %.1f %%, C_s %.1f %%, AUC_o %.3f, %.0f m, %d postures\n",
@@ -59,7 +71,8 @@ int runSim(const SimArgs& a) {
               r.n_post);
   std::printf("compute: %.1f s wall for %.0f s simulated (%.0fx real time); %zu scans, %.2f M points\n", r.wall_s,
               r.t_end_s, r.t_end_s / r.wall_s, r.scans, static_cast<double>(r.points) / 1e6);
-  std::printf("wrote %s/{metrics.json, timeseries.csv, topdown.png, occupied_voxels.ply}\n", a.out_dir.c_str());
+  std::printf("wrote %s/{metrics.json, timeseries.csv, topdown.png, occupied_voxels.ply, frames/}\n",
+              a.out_dir.c_str());
   return 0;
 }
 

@@ -122,7 +122,7 @@ TEST(Mission, CoverageRisesMonotonicallyAndMatchesAnIndependentRecount) {
     }
   };
   ScriptedTour tour(steps);
-  const MissionResult r = runMission(world, truth, spot, tour, {}, {}, recount);
+  const MissionResult r = runMission(world, truth, spot, tour, {}, {.on_scan = recount});
   ASSERT_GT(r.timeseries.size(), 10u);
   for (size_t k = 1; k < r.timeseries.size(); ++k) {
     EXPECT_GE(r.timeseries[k].c_o, r.timeseries[k - 1].c_o);

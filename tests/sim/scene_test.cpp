@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "pose/core/error.hpp"
+#include "pose/sensors/omni_camera.hpp"
 #include "pose/sim/scene_spec.hpp"
 #include "pose/sim/sim_world.hpp"
 #include "pose/sim/spot.hpp"
@@ -104,6 +105,23 @@ TEST(BuiltinScenes, BuildIntoARayCastableWorldWithLabels) {
   ASSERT_TRUE(wall.hit());
   EXPECT_EQ(wall.instance_id, 0u);
   EXPECT_NEAR(wall.distance_m, 1.0f, 1e-4f);
+}
+
+TEST(BuiltinScenes, EverySceneBuildsAndRendersFromItsStart) {
+  for (const std::string& name : builtinSceneNames()) {
+    SCOPED_TRACE(name);
+    const SimWorld w = buildWorld(loadBuiltinScene(name));
+    const SpotParams spot = SpotParams::forProfile(w.spec.profile);
+    const PlanarPose& s0 = w.spec.starts.front();
+    EXPECT_FALSE(footprintCollides(w.scene, spot, s0.x_m, s0.y_m, s0.yaw_rad));
+    const SpotState st{s0.x_m, s0.y_m, s0.yaw_rad, 0, 0};
+    const sensors::Panorama pano(256, 128);
+    const sensors::CameraFrame f = pano.render(w.scene, st.cameraPose(spot));
+    int objects = 0;
+    for (int v = 0; v < f.instance.rows; ++v)
+      for (int u = 0; u < f.instance.cols; ++u) objects += f.instance.at<int32_t>(v, u) != 0;
+    EXPECT_GT(objects, 100) << "the start view shows no objects";
+  }
 }
 
 std::string message(const std::string& yaml) {

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "pose/core/error.hpp"
@@ -63,8 +64,7 @@ double areaUnderCoverage(const std::vector<TimeSample>& series, double t_end_s) 
 }
 
 MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const SpotParams& spot,
-                         TourSource& source, const MissionOptions& o, const ProgressFn& progress,
-                         const ScanFn& on_scan) {
+                         TourSource& source, const MissionOptions& o, const MissionHooks& hooks) {
   requireArgument(o.scan_rate_hz > 0, "MissionOptions", "scan_rate_hz", o.scan_rate_hz, "must be > 0");
   requireArgument(o.sample_period_s > 0, "MissionOptions", "sample_period_s", o.sample_period_s, "must be > 0");
   requireArgument(o.time_limit_s > 0, "MissionOptions", "time_limit_s", o.time_limit_s, "must be > 0");
@@ -80,6 +80,8 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
   r.map = std::make_unique<map::OccupancyMap>(map::OccupancyMapOptions{.resolution_m = o.resolution_m});
   raycast::ScanInserter inserter({.max_range_m = o.ray_range_m});
   CoverageTracker coverage(truth);
+  std::optional<sensors::Panorama> camera;
+  if (o.panorama_width > 0 && o.panorama_height > 0) camera.emplace(o.panorama_width, o.panorama_height);
 
   const PlanarPose& start = world.spec.starts.front();
   SpotState state{start.x_m, start.y_m, start.yaw_rad, 0.0, 0.0};
@@ -102,7 +104,7 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
       r.coverage_s += since(t0);
     }
     (void)ts;
-    if (on_scan) on_scan(*r.map, s);
+    if (hooks.on_scan) hooks.on_scan(*r.map, s);
     r.path.push_back(s);
     ++r.scans;
     r.points += scan.points_W.size();
@@ -110,7 +112,7 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
   auto sample = [&](double ts, double dist_now) {
     TimeSample smp{ts, coverage.objectCoverage(), coverage.sceneCoverage(), dist_now, r.n_post};
     r.timeseries.push_back(smp);
-    if (progress) progress(smp, since(wall0));
+    if (hooks.progress) hooks.progress(smp, since(wall0));
     bool fin = false;
     effectiveTerminal(r.timeseries, o.sample_period_s, o.coverage_goal, o.plateau_window_s, o.plateau_growth, &fin);
     if (fin) {
@@ -120,7 +122,14 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
   };
   // Advances simulated time through one motion segment, scanning and sampling on schedule.
   auto run = [&](const MotionSegment& seg) {
-    if (seg.kind == MotionSegment::Kind::kHold && !stop) scanAt(seg.from, t);  // the observation
+    if (seg.kind == MotionSegment::Kind::kHold && !stop) {  // the observation: a scan and a frame
+      scanAt(seg.from, t);
+      if (camera && hooks.on_observation) {
+        const auto t0 = Clock::now();
+        hooks.on_observation(camera->render(world.scene, seg.from.cameraPose(spot)), r.n_post - 1);
+        r.camera_s += since(t0);
+      }
+    }
     const double t_end = std::min(t + seg.duration_s, o.time_limit_s);
     const double dist0 = dist;
     while (!stop) {

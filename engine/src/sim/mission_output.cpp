@@ -50,6 +50,7 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
                   {"lidar_s", r.lidar_s},
                   {"insert_s", r.insert_s},
                   {"coverage_s", r.coverage_s},
+                  {"camera_s", r.camera_s},
                   {"scans", r.scans},
                   {"points", r.points}};
   nlohmann::ordered_json series = nlohmann::ordered_json::array();

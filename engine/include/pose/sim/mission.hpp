@@ -14,6 +14,7 @@
 
 #include "pose/map/occupancy_map.hpp"
 #include "pose/sensors/lidar_model.hpp"
+#include "pose/sensors/omni_camera.hpp"
 #include "pose/sim/ground_truth.hpp"
 #include "pose/sim/sim_world.hpp"
 #include "pose/sim/spot.hpp"
@@ -37,6 +38,9 @@ struct MissionOptions {
   /// docs/benchmarks.md).
   sensors::LidarOptions lidar{.channels = 32, .columns = 512};
   uint64_t seed = 1;
+  /// Panorama rendered at every posture observation (not per scan: rendering is costly and
+  /// only observations consume images); 0 × 0 disables the camera.
+  int panorama_width = 1024, panorama_height = 512;
 };
 
 struct TimeSample {
@@ -63,7 +67,7 @@ struct MissionResult {
   std::vector<ExecutedPosture> postures;
   std::vector<double> target_coverage; ///< per target when the loop stopped (truth.targets order)
   // Compute figures (wall clock; not part of the determinism contract).
-  double wall_s = 0.0, lidar_s = 0.0, insert_s = 0.0, coverage_s = 0.0;
+  double wall_s = 0.0, lidar_s = 0.0, insert_s = 0.0, coverage_s = 0.0, camera_s = 0.0;
   size_t scans = 0, points = 0;
   std::unique_ptr<map::OccupancyMap> map;
 };
@@ -73,10 +77,18 @@ using ProgressFn = std::function<void(const TimeSample&, double wall_s)>;
 
 /// Called after every scan is inserted, with the map as it now is.
 using ScanFn = std::function<void(const map::OccupancyMap&, const SpotState&)>;
+/// Called with the panorama rendered at each posture observation (k = 0, 1, ...).
+using ObservationFn = std::function<void(const sensors::CameraFrame&, int k)>;
+
+/// Optional observers of a running mission.
+struct MissionHooks {
+  ProgressFn progress = {};
+  ScanFn on_scan = {};
+  ObservationFn on_observation = {};
+};
 
 MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const SpotParams& spot,
-                         TourSource& source, const MissionOptions& options, const ProgressFn& progress = {},
-                         const ScanFn& on_scan = {});
+                         TourSource& source, const MissionOptions& options, const MissionHooks& hooks = {});
 
 /// Effective terminal of a C_s series per the contract rule; sets *finished. The series
 /// must be sampled every `period_s` from t = 0.

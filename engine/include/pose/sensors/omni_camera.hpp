@@ -1,0 +1,83 @@
+#pragma once
+/// The omnidirectional camera (POSE Sec. III / V): an equirectangular panorama and, for
+/// fidelity with the real rig, two back-to-back fisheyes under the unified spherical model
+/// (Mei & Rives 2007) in OpenCV's cv::omnidir conventions. Rendered with Embree: RGB with
+/// Lambert shading by semantic class, depth, and an instance-id image that serves as the
+/// ground-truth instance segmentation (as in the paper's simulation).
+///
+/// Frames: the camera frame C of the panorama is x forward, y left, z up (the body's axes);
+/// a fisheye's optical frame F is OpenCV's (z along the optical axis, x right, y down).
+#include <cstdint>
+#include <optional>
+
+#include <opencv2/core.hpp>
+
+#include "pose/core/types.hpp"
+#include "pose/raycast/mesh_scene.hpp"
+
+namespace pose::sensors {
+
+/// Rendered images; pixels whose ray hits nothing have instance 0, depth +inf, black RGB.
+struct CameraFrame {
+  cv::Mat rgb;       ///< CV_8UC3 (BGR, OpenCV order)
+  cv::Mat instance;  ///< CV_32SC1 instance ids
+  cv::Mat depth;     ///< CV_32FC1 range along the ray (m)
+  Isometry3d T_W_C = Isometry3d::Identity();  ///< camera pose when rendered
+};
+
+/// Equirectangular panorama: column u ↔ azimuth (forward at the centre, left to the left),
+/// row v ↔ elevation (up at the top).
+class Panorama {
+ public:
+  Panorama(int width, int height);  ///< throws InvalidArgument unless both >= 2
+  int width() const { return width_; }
+  int height() const { return height_; }
+  /// Unit direction (camera frame) of pixel centre (u + 0.5, v + 0.5) at coordinates (u, v).
+  Vector3d unproject(double u, double v) const;
+  /// Continuous pixel coordinates of a direction (camera frame); any non-zero vector.
+  Eigen::Vector2d project(const Vector3d& d_C) const;
+  CameraFrame render(const raycast::MeshScene& scene, const Isometry3d& T_W_C, float max_range_m = 60.0f) const;
+
+ private:
+  int width_, height_;
+};
+
+/// Unified spherical (Mei) model with radial-tangential distortion, OpenCV omnidir
+/// conventions: K = [fx s cx; 0 fy cy; 0 0 1], D = (k1, k2, p1, p2), mirror parameter ξ.
+struct MeiIntrinsics {
+  double xi = 1.0;
+  double fx = 160.0, fy = 160.0, cx = 320.0, cy = 320.0, skew = 0.0;
+  double k1 = 0.0, k2 = 0.0, p1 = 0.0, p2 = 0.0;
+  int width = 640, height = 640;
+  double max_angle_rad = 100.0 * kDegToRad;  ///< half field of view (the image circle)
+};
+
+class MeiCamera {
+ public:
+  explicit MeiCamera(const MeiIntrinsics& k);
+  const MeiIntrinsics& intrinsics() const { return k_; }
+  /// Pixel of a point in the optical frame F; nothing if it lies outside the field of view.
+  std::optional<Eigen::Vector2d> project(const Vector3d& p_F) const;
+  /// Unit ray (frame F) of a pixel, inverting the distortion iteratively; nothing outside
+  /// the model's domain or the field of view.
+  std::optional<Vector3d> unproject(const Eigen::Vector2d& uv) const;
+  /// Renders the fisheye at optical-frame pose T_W_F.
+  CameraFrame render(const raycast::MeshScene& scene, const Isometry3d& T_W_F, float max_range_m = 60.0f) const;
+
+ private:
+  MeiIntrinsics k_;
+};
+
+/// Optical-frame poses of the front and back fisheye of the rig, given the camera frame
+/// C (x forward, y left, z up).
+Isometry3d frontFisheyeFromCamera();
+Isometry3d backFisheyeFromCamera();
+
+/// The mask lookup a robot does: the instance id at the pixel where world point p_W
+/// projects in a panorama frame (0 if it falls on background).
+uint32_t instanceAt(const Panorama& pano, const CameraFrame& frame, const Vector3d& p_W);
+
+/// Instance ids as a colour image for viewing (id 0 black).
+cv::Mat colorizeInstances(const cv::Mat& instance);
+
+}  // namespace pose::sensors

@@ -1,0 +1,169 @@
+#include "pose/sensors/omni_camera.hpp"
+
+#include <cmath>
+
+#include "pose/core/error.hpp"
+#include "pose/core/random.hpp"
+
+namespace pose::sensors {
+namespace {
+
+/// Colour of a semantic class (BGR), stable across runs.
+cv::Vec3b classColour(uint16_t semantic_class) {
+  if (semantic_class == 0) return {150, 150, 150};
+  const uint64_t h = mix64(semantic_class);
+  return {static_cast<uint8_t>(60 + h % 180), static_cast<uint8_t>(60 + (h >> 8) % 180),
+          static_cast<uint8_t>(60 + (h >> 16) % 180)};
+}
+
+/// Casts one ray per pixel (directions in the world frame) and fills the frame.
+CameraFrame renderRays(const raycast::MeshScene& scene, const Isometry3d& T_W_C, int width, int height,
+                       const std::vector<Vector3f>& dirs_W, const std::vector<uint8_t>& valid, float max_range_m) {
+  CameraFrame f;
+  f.T_W_C = T_W_C;
+  f.rgb = cv::Mat(height, width, CV_8UC3, cv::Scalar(0, 0, 0));
+  f.instance = cv::Mat(height, width, CV_32SC1, cv::Scalar(0));
+  f.depth = cv::Mat(height, width, CV_32FC1, cv::Scalar(std::numeric_limits<float>::infinity()));
+  std::vector<raycast::MeshHit> hits(dirs_W.size());
+  scene.castRays(T_W_C.translation().cast<float>(), dirs_W, max_range_m, hits);
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      const size_t i = static_cast<size_t>(v) * static_cast<size_t>(width) + static_cast<size_t>(u);
+      const raycast::MeshHit& h = hits[i];
+      if (!valid[i] || !h.hit()) continue;
+      const float shade = 0.35f + 0.65f * std::abs(h.normal_W.dot(dirs_W[i]));
+      const cv::Vec3b c = classColour(h.semantic_class);
+      f.rgb.at<cv::Vec3b>(v, u) = cv::Vec3b(static_cast<uint8_t>(c[0] * shade), static_cast<uint8_t>(c[1] * shade),
+                                            static_cast<uint8_t>(c[2] * shade));
+      f.instance.at<int32_t>(v, u) = static_cast<int32_t>(h.instance_id);
+      f.depth.at<float>(v, u) = h.distance_m;
+    }
+  }
+  return f;
+}
+
+}  // namespace
+
+Panorama::Panorama(int width, int height) : width_(width), height_(height) {
+  requireArgument(width >= 2, "Panorama", "width", width, "must be >= 2");
+  requireArgument(height >= 2, "Panorama", "height", height, "must be >= 2");
+}
+
+Vector3d Panorama::unproject(double u, double v) const {
+  const double azimuth = kPi * (1.0 - 2.0 * u / width_);
+  const double elevation = kPi * (0.5 - v / height_);
+  return Vector3d(std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth),
+                  std::sin(elevation));
+}
+
+Eigen::Vector2d Panorama::project(const Vector3d& d_C) const {
+  const Vector3d d = d_C.normalized();
+  const double azimuth = std::atan2(d.y(), d.x());
+  const double elevation = std::asin(std::clamp(d.z(), -1.0, 1.0));
+  return Eigen::Vector2d(width_ * (1.0 - azimuth / kPi) / 2.0, height_ * (0.5 - elevation / kPi));
+}
+
+CameraFrame Panorama::render(const raycast::MeshScene& scene, const Isometry3d& T_W_C, float max_range_m) const {
+  std::vector<Vector3f> dirs(static_cast<size_t>(width_) * static_cast<size_t>(height_));
+  const Matrix3d R = T_W_C.linear();
+  for (int v = 0; v < height_; ++v)
+    for (int u = 0; u < width_; ++u)
+      dirs[static_cast<size_t>(v) * static_cast<size_t>(width_) + static_cast<size_t>(u)] =
+          (R * unproject(u + 0.5, v + 0.5)).cast<float>();
+  return renderRays(scene, T_W_C, width_, height_, dirs, std::vector<uint8_t>(dirs.size(), 1), max_range_m);
+}
+
+MeiCamera::MeiCamera(const MeiIntrinsics& k) : k_(k) {
+  requireArgument(k.xi >= 0.0, "MeiIntrinsics", "xi", k.xi, "must be >= 0");
+  requireArgument(k.fx > 0 && k.fy > 0, "MeiIntrinsics", "fx", k.fx, "focal lengths must be > 0");
+  requireArgument(k.width >= 2 && k.height >= 2, "MeiIntrinsics", "width", k.width, "image must be >= 2 px");
+  requireArgument(k.max_angle_rad > 0 && k.max_angle_rad <= kPi, "MeiIntrinsics", "max_angle_rad", k.max_angle_rad,
+                  "must lie in (0, pi]");
+}
+
+std::optional<Eigen::Vector2d> MeiCamera::project(const Vector3d& p_F) const {
+  const double n = p_F.norm();
+  if (n <= 0.0) return std::nullopt;
+  const Vector3d s = p_F / n;
+  if (std::acos(std::clamp(s.z(), -1.0, 1.0)) > k_.max_angle_rad || s.z() + k_.xi <= 1e-12) return std::nullopt;
+  // cv::omnidir::projectPoints: lift to the sphere, shift by ξ, perspective, distort.
+  const double x = s.x() / (s.z() + k_.xi), y = s.y() / (s.z() + k_.xi);
+  const double r2 = x * x + y * y, radial = 1.0 + k_.k1 * r2 + k_.k2 * r2 * r2;
+  const double xd = x * radial + 2.0 * k_.p1 * x * y + k_.p2 * (r2 + 2.0 * x * x);
+  const double yd = y * radial + k_.p1 * (r2 + 2.0 * y * y) + 2.0 * k_.p2 * x * y;
+  return Eigen::Vector2d(k_.fx * xd + k_.skew * yd + k_.cx, k_.fy * yd + k_.cy);
+}
+
+std::optional<Vector3d> MeiCamera::unproject(const Eigen::Vector2d& uv) const {
+  const double yd = (uv.y() - k_.cy) / k_.fy;
+  const double xd = (uv.x() - k_.cx - k_.skew * yd) / k_.fx;
+  // Invert the distortion by fixed-point iteration (as cv::omnidir::undistortPoints does).
+  double x = xd, y = yd;
+  for (int it = 0; it < 30; ++it) {
+    const double r2 = x * x + y * y, radial = 1.0 + k_.k1 * r2 + k_.k2 * r2 * r2;
+    const double dx = 2.0 * k_.p1 * x * y + k_.p2 * (r2 + 2.0 * x * x);
+    const double dy = k_.p1 * (r2 + 2.0 * y * y) + 2.0 * k_.p2 * x * y;
+    x = (xd - dx) / radial;
+    y = (yd - dy) / radial;
+  }
+  const double r2 = x * x + y * y;
+  const double disc = 1.0 + (1.0 - k_.xi * k_.xi) * r2;
+  if (disc < 0.0) return std::nullopt;  // outside the model's image
+  const double f = (k_.xi + std::sqrt(disc)) / (r2 + 1.0);
+  const Vector3d s(f * x, f * y, f - k_.xi);
+  if (std::acos(std::clamp(s.z() / s.norm(), -1.0, 1.0)) > k_.max_angle_rad) return std::nullopt;
+  return s.normalized();
+}
+
+CameraFrame MeiCamera::render(const raycast::MeshScene& scene, const Isometry3d& T_W_F, float max_range_m) const {
+  const size_t n = static_cast<size_t>(k_.width) * static_cast<size_t>(k_.height);
+  std::vector<Vector3f> dirs(n, Vector3f::UnitZ());
+  std::vector<uint8_t> valid(n, 0);
+  const Matrix3d R = T_W_F.linear();
+  for (int v = 0; v < k_.height; ++v) {
+    for (int u = 0; u < k_.width; ++u) {
+      const auto ray = unproject(Eigen::Vector2d(u + 0.5, v + 0.5));
+      if (!ray) continue;
+      const size_t i = static_cast<size_t>(v) * static_cast<size_t>(k_.width) + static_cast<size_t>(u);
+      dirs[i] = (R * *ray).cast<float>();
+      valid[i] = 1;
+    }
+  }
+  return renderRays(scene, T_W_F, k_.width, k_.height, dirs, valid, max_range_m);
+}
+
+Isometry3d frontFisheyeFromCamera() {
+  // Optical z = camera x (forward), optical x = -camera y (right), optical y = -camera z (down).
+  Isometry3d T = Isometry3d::Identity();
+  T.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  return T;
+}
+
+Isometry3d backFisheyeFromCamera() {
+  Isometry3d T = Isometry3d::Identity();
+  T.linear() << 0, 0, -1, 1, 0, 0, 0, -1, 0;
+  return T;
+}
+
+uint32_t instanceAt(const Panorama& pano, const CameraFrame& frame, const Vector3d& p_W) {
+  const Vector3d d_C = frame.T_W_C.inverse() * p_W;
+  if (d_C.norm() <= 0.0) return 0;
+  const Eigen::Vector2d uv = pano.project(d_C);
+  const int u = std::clamp(static_cast<int>(uv.x()), 0, pano.width() - 1);
+  const int v = std::clamp(static_cast<int>(uv.y()), 0, pano.height() - 1);
+  return static_cast<uint32_t>(frame.instance.at<int32_t>(v, u));
+}
+
+cv::Mat colorizeInstances(const cv::Mat& instance) {
+  cv::Mat out(instance.rows, instance.cols, CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int v = 0; v < instance.rows; ++v)
+    for (int u = 0; u < instance.cols; ++u) {
+      const int32_t id = instance.at<int32_t>(v, u);
+      if (id == 0) continue;
+      const uint64_t h = mix64(static_cast<uint64_t>(id) + 17);
+      out.at<cv::Vec3b>(v, u) = cv::Vec3b(static_cast<uint8_t>(h), static_cast<uint8_t>(h >> 8), static_cast<uint8_t>(h >> 16));
+    }
+  return out;
+}
+
+}  // namespace pose::sensors
