@@ -11,6 +11,10 @@ find_package(yaml-cpp REQUIRED)
 find_package(assimp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs ccalib)
+find_package(CGAL 5 REQUIRED)
+# PCL's config pulls VTK, which needs the C language (enabled in project()) and MPI found.
+find_package(MPI COMPONENTS C QUIET)
+find_package(PCL 1.13 REQUIRED COMPONENTS common filters io)
 
 if(POSE_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -32,15 +32,23 @@ pose_add_module(raycast
   PRIVATE_DEPS TBB::tbb embree)
 
 pose_add_module(sensors
-  SOURCES src/sensors/lidar_model.cpp src/sensors/omni_camera.cpp
+  SOURCES src/sensors/lidar_model.cpp src/sensors/omni_camera.cpp src/sensors/fusion.cpp
   PUBLIC_DEPS pose::raycast opencv_core
   PRIVATE_DEPS TBB::tbb)
+
+pose_add_module(semantic
+  SOURCES src/semantic/object_model.cpp src/semantic/object_map.cpp src/semantic/voxel_grid_filter.cpp
+          src/semantic/oriented_box.cpp src/semantic/object_export.cpp
+  PUBLIC_DEPS pose::sensors pose::map
+  PRIVATE_DEPS ${PCL_LIBRARIES} CGAL::CGAL nlohmann_json::nlohmann_json)
+target_include_directories(pose_semantic PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/semantic)
+target_include_directories(pose_semantic SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 
 pose_add_module(sim
   SOURCES src/sim/demo_world.cpp src/sim/scene_loader.cpp src/sim/mesh_import.cpp
           src/sim/sim_world.cpp src/sim/spot.cpp src/sim/ground_truth.cpp src/sim/tour.cpp
           src/sim/mission.cpp src/sim/mission_output.cpp
-  PUBLIC_DEPS pose::sensors
+  PUBLIC_DEPS pose::sensors pose::semantic
   PRIVATE_DEPS yaml-cpp assimp::assimp TBB::tbb nlohmann_json::nlohmann_json
                opencv_core opencv_imgproc opencv_imgcodecs)
 # Built-in scenes are read from the source tree unless POSE_SCENES_DIR says otherwise.

@@ -11,6 +11,8 @@ packages=(
   libeigen3-dev libtbb-dev libembree-dev robin-map-dev zlib1g-dev libpng-dev
   # simulator: scene files, mesh import, images and the omnidirectional camera model
   libassimp-dev libopencv-dev libopencv-contrib-dev
+  # semantic object models: dense clouds (PCL), oriented boxes (CGAL)
+  libpcl-dev libcgal-dev
   # command line and configuration
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   # tests and benchmarks (OctoMap is a peer in tests and benchmarks only)

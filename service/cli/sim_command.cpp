@@ -31,6 +31,7 @@ int runSim(const SimArgs& a) {
   options.lidar.channels = a.channels;
   options.lidar.columns = a.columns;
   options.lidar.range_noise_std_m = a.noise_m;
+  options.fusion.detection_range_m = spec.profile == "real" ? 3.5 : 6.0;  // d_max (DESIGN.md §4)
 
   std::printf("pose sim: scene %s (%.1f x %.1f m, %zu objects), method %s, seed %llu\n", spec.name.c_str(),
               spec.size_m.x(), spec.size_m.y(), spec.objects.size(), a.method.c_str(),
@@ -69,9 +70,32 @@ int runSim(const SimArgs& a) {
   std::printf("end: %s at %.0f s; t_eff %.0f s, C_o %.1f %%, C_s %.1f %%, AUC_o %.3f, %.0f m, %d postures\n",
               r.end_reason.c_str(), r.t_end_s, r.t_eff_s, 100 * r.c_o, 100 * r.c_s, r.auc_o_own, r.l_eff_m,
               r.n_post);
+  if (r.objects) {
+    std::printf("objects: %zu detected (%zu frames; %zu LiDAR points on objects, %zu rejected at mask edges)\n",
+                r.objects->objects().size(), r.frames, r.fusion.accepted, r.fusion.edge_rejected);
+    size_t fragments = 0;
+    for (const auto& obj : r.objects->objects()) {
+      if (obj->voxelCount() < 20) {  // a few mis-labelled points at a mask border
+        ++fragments;
+        continue;
+      }
+      const Vector3d c = obj->centroid();
+      const Vector3d size = obj->box().sizes();
+      int seen = 0;
+      for (const auto& sec : obj->sectors()) seen += sec.seen;
+      std::printf("  #%-3u %-12s centroid (%5.1f, %5.1f, %4.1f) m  box %.1f x %.1f x %.1f m  %5zu voxels  %d/8 sectors\n",
+                  obj->id(), world.class_names[obj->classId()].c_str(), c.x(), c.y(), c.z(), size.x(), size.y(),
+                  size.z(), obj->voxelCount(), seen);
+    }
+    if (fragments > 0) std::printf("  (+%zu fragments of fewer than 20 voxels, in objects.json)\n", fragments);
+  }
+  std::printf("target coverage (share of S_o* reconstructed by the object models):\n");
+  for (size_t i = 0; i < truth.targets.size(); ++i) {
+    std::printf("  %-16s %5.1f %%\n", truth.targets[i].name.c_str(), 100.0 * r.target_coverage[i]);
+  }
   std::printf("compute: %.1f s wall for %.0f s simulated (%.0fx real time); %zu scans, %.2f M points\n", r.wall_s,
               r.t_end_s, r.t_end_s / r.wall_s, r.scans, static_cast<double>(r.points) / 1e6);
-  std::printf("wrote %s/{metrics.json, timeseries.csv, topdown.png, occupied_voxels.ply, frames/}\n",
+  std::printf("wrote %s/{metrics.json, timeseries.csv, topdown.png, occupied_voxels.ply, objects.{json,ply,pcd}, frames/}\n",
               a.out_dir.c_str());
   return 0;
 }

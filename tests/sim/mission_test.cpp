@@ -122,7 +122,9 @@ TEST(Mission, CoverageRisesMonotonicallyAndMatchesAnIndependentRecount) {
     }
   };
   ScriptedTour tour(steps);
-  const MissionResult r = runMission(world, truth, spot, tour, {}, {.on_scan = recount});
+  MissionOptions occupancy_mode;  // C_o from the occupancy map (no semantic mapping)
+  occupancy_mode.semantic_mapping = false;
+  const MissionResult r = runMission(world, truth, spot, tour, occupancy_mode, {.on_scan = recount});
   ASSERT_GT(r.timeseries.size(), 10u);
   for (size_t k = 1; k < r.timeseries.size(); ++k) {
     EXPECT_GE(r.timeseries[k].c_o, r.timeseries[k - 1].c_o);
@@ -190,6 +192,79 @@ TEST(TourFiles, ParseAndRejectBadSteps) {
   EXPECT_NE(message("steps:\n  - jump: 3\n").find("unknown step 'jump'"), std::string::npos);
   EXPECT_NE(message("steps:\n  - observe: {pitch: 3}\n").find("unknown key 'pitch'"), std::string::npos);
   EXPECT_NE(message("nothing: 1\n").find("needs a 'steps' list"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace pose::sim
+
+namespace pose::sim {
+namespace {
+
+TEST(SemanticMission, ATourAroundAForkliftGivesOneForkliftObject) {
+  // Half a circle south of forklift_1 in factory_a (centre (7, 6)), looking at it with
+  // level and pitched postures: one forklift object, centroid and box close to the truth,
+  // and the sectors north of it never seen.
+  const SimWorld world = buildWorld(loadBuiltinScene("factory_a"));
+  const SpotParams spot;
+  const GroundTruth truth = buildGroundTruth(world, spot, {});
+  std::vector<TourStep> steps;
+  for (const double deg : {190.0, 225.0, 270.0, 315.0, 350.0}) {
+    const double a = deg * kDegToRad;
+    steps.push_back({TourStep::Kind::kMove, 7 + 3.6 * std::cos(a), 6 + 3.6 * std::sin(a)});
+    steps.push_back({TourStep::Kind::kTurn, 0, 0, a + kPi});
+    steps.push_back({TourStep::Kind::kObserve, 0, 0, 0, 0.0, 0.0, 0.5});
+    steps.push_back({TourStep::Kind::kObserve, 0, 0, 0, -30 * kDegToRad, 0.0, 0.5});
+  }
+  ScriptedTour tour(steps);
+  const MissionResult r = runMission(world, truth, spot, tour, {});
+  ASSERT_NE(r.objects, nullptr);
+  std::vector<const semantic::ObjectModel*> forklifts;
+  for (const auto& o : r.objects->objects())
+    if (world.class_names[o->classId()] == "forklift" && o->voxelCount() >= 20) forklifts.push_back(o.get());
+  ASSERT_EQ(forklifts.size(), 1u);
+  const semantic::ObjectModel& f = *forklifts[0];
+  // Ground truth: the forklift's mesh box and the centroid of its visible surface S_o*.
+  const ObjectSpec* spec = nullptr;
+  for (const ObjectSpec& o : world.spec.objects)
+    if (o.name == "forklift_1") spec = &o;
+  ASSERT_NE(spec, nullptr);
+  const AlignedBox3f mesh_box = spec->worldMesh().bounds();
+  Vector3d truth_centroid = Vector3d::Zero();
+  const TargetTruth* target = nullptr;
+  for (const TargetTruth& t : truth.targets)
+    if (t.name == "forklift_1") target = &t;
+  ASSERT_NE(target, nullptr);
+  for (const SurfaceVoxel& v : target->voxels) truth_centroid += (v.key.cast<double>().array() + 0.5).matrix() * 0.1;
+  truth_centroid /= static_cast<double>(target->voxels.size());
+  EXPECT_LT((f.centroid() - truth_centroid).head<2>().norm(), 0.2) << f.centroid().transpose() << " vs "
+                                                                   << truth_centroid.transpose();
+  const Vector3d model_size = f.box().sizes(), truth_size = mesh_box.sizes().cast<double>();
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(model_size[i], truth_size[i], 0.1 * truth_size[i]) << "axis " << i;
+  // Sectors around the centroid: the robot stayed south (190°..350°), sectors 4..7.
+  for (int s = 0; s < 8; ++s) EXPECT_EQ(f.sectors()[static_cast<size_t>(s)].seen, s >= 4) << "sector " << s;
+  // C_o comes from the object models: recount it independently from the final models (they
+  // only grow, so the incremental tracker must agree exactly).
+  size_t covered = 0, total = 0;
+  for (const TargetTruth& t : truth.targets) {
+    for (const SurfaceVoxel& v : t.voxels) {
+      ++total;
+      bool hit = false;
+      for (const auto& o : r.objects->objects()) {
+        if (o->classId() != t.class_id) continue;
+        hit = hit || o->hasVoxel(v.key);
+        for (int axis = 0; axis < 3; ++axis) {
+          if (!(v.normal_axes & (1 << axis))) continue;
+          for (int sgn : {-1, 1}) {
+            map::VoxelKey k = v.key;
+            k[axis] += sgn;
+            hit = hit || o->hasVoxel(k);
+          }
+        }
+      }
+      covered += hit;
+    }
+  }
+  EXPECT_NEAR(r.timeseries.back().c_o, static_cast<double>(covered) / static_cast<double>(total), 1e-12);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "pose/core/rotation.hpp"
 #include "pose/raycast/scan_inserter.hpp"
+#include "pose/semantic/object_model.hpp"
 
 namespace pose::sim {
 namespace {
@@ -164,7 +165,10 @@ GroundTruth buildGroundTruth(const SimWorld& world, const SpotParams& spot, cons
   const std::vector<PlacedPart> parts = placedParts(world.spec);
   for (size_t i = 0; i < world.spec.objects.size(); ++i) {
     const ObjectSpec& o = world.spec.objects[i];
-    if (o.target) truth.targets.push_back(surfaceTruth(o, world.object_meshes_W[i], parts, reference));
+    if (o.target) {
+      truth.targets.push_back(surfaceTruth(o, world.object_meshes_W[i], parts, reference));
+      truth.targets.back().class_id = world.classId(o.semantic_class);
+    }
   }
 
   // V: reference sweep from the reachable grid, level body.
@@ -188,7 +192,7 @@ GroundTruth buildGroundTruth(const SimWorld& world, const SpotParams& spot, cons
   return truth;
 }
 
-CoverageTracker::CoverageTracker(const GroundTruth& truth) : truth_(&truth) {
+CoverageTracker::CoverageTracker(const GroundTruth& truth, ObjectSource source) : truth_(&truth), source_(source) {
   observed_.resize(truth.targets.size());
   observed_count_.assign(truth.targets.size(), 0);
   for (uint32_t t = 0; t < truth.targets.size(); ++t) {
@@ -208,7 +212,20 @@ CoverageTracker::CoverageTracker(const GroundTruth& truth) : truth_(&truth) {
       }
       std::sort(blocks.begin(), blocks.end());
       blocks.erase(std::unique(blocks.begin(), blocks.end()), blocks.end());
-      for (uint64_t b : blocks) surface_by_block_[b].push_back({t, v});
+      if (source_ == ObjectSource::kMapOccupancy) {
+        for (uint64_t b : blocks) surface_by_block_[b].push_back({t, v});
+        continue;
+      }
+      // Object mode: index by every key that confirms the voxel.
+      surface_by_key_[semantic::packVoxelKey(voxels[v].key)].push_back({t, v});
+      for (int axis = 0; axis < 3; ++axis) {
+        if (!(voxels[v].normal_axes & (1u << axis))) continue;
+        for (int sgn : {-1, 1}) {
+          map::VoxelKey k = voxels[v].key;
+          k[axis] += sgn;
+          surface_by_key_[semantic::packVoxelKey(k)].push_back({t, v});
+        }
+      }
     }
   }
 }
@@ -229,11 +246,7 @@ void CoverageTracker::update(const map::OccupancyMap& map, const std::vector<uin
             seen = seen || acc.state(k) == map::VoxelState::kOccupied;
           }
         }
-        if (seen) {
-          observed_[r.target][r.voxel] = 1;
-          ++observed_count_[r.target];
-          ++observed_total_;
-        }
+        if (seen) markObserved(r.target, r.voxel);
       }
     }
     if (const auto it = truth_->scene_volume.find(packed); it != truth_->scene_volume.end()) {
@@ -247,6 +260,23 @@ void CoverageTracker::update(const map::OccupancyMap& map, const std::vector<uin
       uint32_t& before = known_in_block_[packed];
       known_total_ = known_total_ + known - before;  // known voxels never become unknown
       before = known;
+    }
+  }
+}
+
+void CoverageTracker::markObserved(uint32_t target, uint32_t voxel) {
+  if (observed_[target][voxel]) return;
+  observed_[target][voxel] = 1;
+  ++observed_count_[target];
+  ++observed_total_;
+}
+
+void CoverageTracker::markReconstructed(const std::vector<map::VoxelKey>& voxels, uint16_t class_id) {
+  for (const map::VoxelKey& k : voxels) {
+    const auto it = surface_by_key_.find(semantic::packVoxelKey(k));
+    if (it == surface_by_key_.end()) continue;
+    for (const Ref& r : it->second) {
+      if (truth_->targets[r.target].class_id == class_id) markObserved(r.target, r.voxel);
     }
   }
 }

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <unordered_map>
 #include <sstream>
 
 #include "pose/core/error.hpp"
@@ -79,9 +80,60 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
   r.seed = o.seed;
   r.map = std::make_unique<map::OccupancyMap>(map::OccupancyMapOptions{.resolution_m = o.resolution_m});
   raycast::ScanInserter inserter({.max_range_m = o.ray_range_m});
-  CoverageTracker coverage(truth);
   std::optional<sensors::Panorama> camera;
   if (o.panorama_width > 0 && o.panorama_height > 0) camera.emplace(o.panorama_width, o.panorama_height);
+  const bool semantic = o.semantic_mapping && camera.has_value();
+  CoverageTracker coverage(truth, semantic ? CoverageTracker::ObjectSource::kObjectModels
+                                           : CoverageTracker::ObjectSource::kMapOccupancy);
+  if (semantic) {
+    semantic::ObjectMapOptions om = o.object_map;
+    om.resolution_m = o.resolution_m;
+    r.objects = std::make_unique<semantic::ObjectMap>(om);
+  }
+  // Class of each ground-truth instance: what a detector would report with its mask.
+  std::unordered_map<int32_t, uint16_t> class_of_instance;
+  for (const ObjectSpec& obj : world.spec.objects) {
+    class_of_instance[static_cast<int32_t>(obj.instance_id)] = world.classId(obj.semantic_class);
+  }
+  sensors::FusionOptions fusion_options = o.fusion;
+  fusion_options.num_classes = static_cast<int>(world.class_names.size());
+  double next_camera_t = 0.0;
+  // Renders a frame at state s and, with semantic mapping, fuses it with `scan`.
+  auto cameraFrame = [&](const SpotState& s, const sensors::LidarScan& scan, double ts) {
+    auto t0 = Clock::now();
+    sensors::CameraFrame frame = camera->render(world.scene, s.cameraPose(spot));
+    ++r.frames;
+    r.camera_s += since(t0);
+    if (semantic) {
+      t0 = Clock::now();
+      const auto masks = sensors::masksFromInstanceImage(frame.instance, [&](int32_t id) {
+        const auto it = class_of_instance.find(id);
+        return it == class_of_instance.end() ? uint16_t{0} : it->second;
+      });
+      const sensors::FusionResult fused =
+          sensors::fuseScan(scan, *camera, frame.instance, frame.T_W_C, masks, fusion_options);
+      const sensors::FusionStats& fs = fused.stats;
+      r.fusion.points += fs.points;
+      r.fusion.beyond_range += fs.beyond_range;
+      r.fusion.not_imaged += fs.not_imaged;
+      r.fusion.background += fs.background;
+      r.fusion.ground += fs.ground;
+      r.fusion.edge_rejected += fs.edge_rejected;
+      r.fusion.accepted += fs.accepted;
+      r.fusion.in_small_masks += fs.in_small_masks;
+      r.fusion.masks += fs.masks;
+      r.fusion.masks_unknown_class += fs.masks_unknown_class;
+      r.fusion.masks_empty += fs.masks_empty;
+      r.fusion.masks_few_points += fs.masks_few_points;
+      std::vector<semantic::ObjectMap::AddedVoxels> added;
+      r.objects->integrate(fused.detections, frame.rgb, frame.T_W_C, ts, &added);
+      for (const auto& a : added) coverage.markReconstructed(a.voxels, a.class_id);
+      if (hooks.on_objects) hooks.on_objects(*r.objects, frame);
+      r.semantic_s += since(t0);
+    }
+    next_camera_t = ts + o.camera_period_s;
+    return frame;
+  };
 
   const PlanarPose& start = world.spec.starts.front();
   SpotState state{start.x_m, start.y_m, start.yaw_rad, 0.0, 0.0};
@@ -91,7 +143,7 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
   size_t next_sample = 0;  // sample k at k · sample_period
   bool stop = false;
 
-  auto scanAt = [&](const SpotState& s, double ts) {
+  auto scanAt = [&](const SpotState& s, double ts, bool observation) {
     auto t0 = Clock::now();
     const sensors::LidarScan scan = lidar.simulate(world.scene, s.lidarPose(spot), o.seed, r.scans);
     r.lidar_s += since(t0);
@@ -103,11 +155,14 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
       coverage.update(*r.map, inserter.lastTouchedBlocks());
       r.coverage_s += since(t0);
     }
-    (void)ts;
     if (hooks.on_scan) hooks.on_scan(*r.map, s);
     r.path.push_back(s);
     ++r.scans;
     r.points += scan.points_W.size();
+    if (camera && (observation || ts >= next_camera_t - 1e-9)) {
+      const sensors::CameraFrame frame = cameraFrame(s, scan, ts);
+      if (observation && hooks.on_observation) hooks.on_observation(frame, r.n_post - 1);
+    }
   };
   auto sample = [&](double ts, double dist_now) {
     TimeSample smp{ts, coverage.objectCoverage(), coverage.sceneCoverage(), dist_now, r.n_post};
@@ -122,14 +177,7 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
   };
   // Advances simulated time through one motion segment, scanning and sampling on schedule.
   auto run = [&](const MotionSegment& seg) {
-    if (seg.kind == MotionSegment::Kind::kHold && !stop) {  // the observation: a scan and a frame
-      scanAt(seg.from, t);
-      if (camera && hooks.on_observation) {
-        const auto t0 = Clock::now();
-        hooks.on_observation(camera->render(world.scene, seg.from.cameraPose(spot)), r.n_post - 1);
-        r.camera_s += since(t0);
-      }
-    }
+    if (seg.kind == MotionSegment::Kind::kHold && !stop) scanAt(seg.from, t, true);  // the observation
     const double t_end = std::min(t + seg.duration_s, o.time_limit_s);
     const double dist0 = dist;
     while (!stop) {
@@ -140,7 +188,7 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
       const double local = tn - t;
       const double frac = seg.duration_s > 0 ? std::clamp(local / seg.duration_s, 0.0, 1.0) : 1.0;
       if (ts <= tm) {
-        scanAt(seg.at(local), ts);
+        scanAt(seg.at(local), ts, false);
         ++next_scan;
       } else {
         sample(tm, dist0 + frac * seg.distance_m());

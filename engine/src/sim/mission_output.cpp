@@ -8,6 +8,7 @@
 
 #include "pose/core/error.hpp"
 #include "pose/map/map_export.hpp"
+#include "pose/semantic/object_export.hpp"
 
 namespace pose::sim {
 namespace {
@@ -43,6 +44,16 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
   }
   j["targets"] = targets;
   j["scene_volume_voxels"] = truth.scene_volume_voxels;
+  j["c_o_source"] = r.objects ? "object_models" : "occupancy_map";
+  const sensors::FusionStats& f = r.fusion;
+  j["fusion"] = {{"frames", r.frames},          {"points", f.points},
+                 {"beyond_range", f.beyond_range}, {"not_imaged", f.not_imaged},
+                 {"background", f.background},   {"ground", f.ground},
+                 {"edge_rejected", f.edge_rejected},
+                 {"accepted", f.accepted},       {"in_small_masks", f.in_small_masks},
+                 {"masks", f.masks},             {"masks_unknown_class", f.masks_unknown_class},
+                 {"masks_empty", f.masks_empty}, {"masks_few_points", f.masks_few_points},
+                 {"objects", r.objects ? r.objects->objects().size() : 0}};
   const double sim_s = r.t_end_s;
   j["compute"] = {{"wall_s", r.wall_s},
                   {"sim_s", sim_s},
@@ -51,6 +62,8 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
                   {"insert_s", r.insert_s},
                   {"coverage_s", r.coverage_s},
                   {"camera_s", r.camera_s},
+                  {"semantic_s", r.semantic_s},
+                  {"frames", r.frames},
                   {"scans", r.scans},
                   {"points", r.points}};
   nlohmann::ordered_json series = nlohmann::ordered_json::array();
@@ -112,6 +125,10 @@ void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const Gr
   }
   writeText(dir / "timeseries.csv", csv.str());
   writeTopDownPng(r, world, dir / "topdown.png");
+  if (r.objects) {
+    writeText(dir / "objects.json", semantic::objectsJson(*r.objects, world.class_names));
+    semantic::writeObjectClouds(*r.objects, dir / "objects");
+  }
   map::writeVoxelsPly(*r.map, map::VoxelState::kOccupied, dir / "occupied_voxels.ply");
 }
 

@@ -25,11 +25,28 @@ struct CameraFrame {
   Isometry3d T_W_C = Isometry3d::Identity();  ///< camera pose when rendered
 };
 
+/// What fusion needs of a camera: the image size and where a point of the camera's own
+/// frame lands in the image (continuous pixel coordinates, (0, 0) = top-left corner).
+class CameraModel {
+ public:
+  virtual ~CameraModel() = default;
+  virtual int imageWidth() const = 0;
+  virtual int imageHeight() const = 0;
+  /// Nothing for points the camera does not image (behind it, outside the field of view).
+  virtual std::optional<Eigen::Vector2d> imagePoint(const Vector3d& p_C) const = 0;
+};
+
 /// Equirectangular panorama: column u ↔ azimuth (forward at the centre, left to the left),
 /// row v ↔ elevation (up at the top).
-class Panorama {
+class Panorama : public CameraModel {
  public:
   Panorama(int width, int height);  ///< throws InvalidArgument unless both >= 2
+  int imageWidth() const override { return width_; }
+  int imageHeight() const override { return height_; }
+  std::optional<Eigen::Vector2d> imagePoint(const Vector3d& p_C) const override {
+    if (p_C.squaredNorm() <= 0.0) return std::nullopt;
+    return project(p_C);
+  }
   int width() const { return width_; }
   int height() const { return height_; }
   /// Unit direction (camera frame) of pixel centre (u + 0.5, v + 0.5) at coordinates (u, v).
@@ -52,9 +69,12 @@ struct MeiIntrinsics {
   double max_angle_rad = 100.0 * kDegToRad;  ///< half field of view (the image circle)
 };
 
-class MeiCamera {
+class MeiCamera : public CameraModel {
  public:
   explicit MeiCamera(const MeiIntrinsics& k);
+  int imageWidth() const override { return k_.width; }
+  int imageHeight() const override { return k_.height; }
+  std::optional<Eigen::Vector2d> imagePoint(const Vector3d& p_F) const override { return project(p_F); }
   const MeiIntrinsics& intrinsics() const { return k_; }
   /// Pixel of a point in the optical frame F; nothing if it lies outside the field of view.
   std::optional<Eigen::Vector2d> project(const Vector3d& p_F) const;

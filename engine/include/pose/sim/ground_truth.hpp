@@ -43,6 +43,7 @@ struct SurfaceVoxel {
 
 struct TargetTruth {
   uint32_t instance_id = 0;
+  uint16_t class_id = 0;  ///< SimWorld::classId of the target's class
   std::string name;
   std::vector<SurfaceVoxel> voxels;  ///< S_o*, sorted by key
   double top_height_m = 0.0;
@@ -60,25 +61,36 @@ struct GroundTruth {
 
 GroundTruth buildGroundTruth(const SimWorld& world, const SpotParams& spot, const GroundTruthOptions& options);
 
-/// C_o(t) and C_s(t), updated incrementally from the blocks each scan touched.
-/// C_o = Σ|S_o(t)| / Σ|S_o*|, with S_o(t) the voxels of S_o* observed occupied so far
-/// (sticky); C_s = |(V_free ∪ V_occ) ∩ V| / |V|.
+/// C_o(t) and C_s(t), updated incrementally.
+/// C_o = Σ|S_o(t)| / Σ|S_o*|. With kObjectModels (the mission default, as in the paper),
+/// S_o(t) is the set of voxels of S_o* that the semantic object models have reconstructed;
+/// with kMapOccupancy (no semantic mapping) those the occupancy map has seen occupied. In
+/// both a voxel counts when it, or its neighbour along one of its face normals, is hit,
+/// and stays counted. C_s = |(V_free ∪ V_occ) ∩ V| / |V|, from the touched map blocks.
 class CoverageTracker {
  public:
-  explicit CoverageTracker(const GroundTruth& truth);
+  enum class ObjectSource { kObjectModels, kMapOccupancy };
+  explicit CoverageTracker(const GroundTruth& truth, ObjectSource source = ObjectSource::kObjectModels);
   /// Re-examines the given blocks (packed indices) of `map`.
   void update(const map::OccupancyMap& map, const std::vector<uint64_t>& touched_blocks);
+  /// Voxels that object models of class `class_id` reconstructed for the first time
+  /// (kObjectModels); only targets of that class can be covered by them.
+  void markReconstructed(const std::vector<map::VoxelKey>& voxels, uint16_t class_id);
   double objectCoverage() const;
   double objectCoverage(size_t target_index) const;
   double sceneCoverage() const;
 
  private:
+  void markObserved(uint32_t target, uint32_t voxel);
+
   const GroundTruth* truth_;
+  ObjectSource source_;
   struct Ref {
     uint32_t target;
     uint32_t voxel;
   };
   tsl::robin_map<uint64_t, std::vector<Ref>, map::PackedBlockHash> surface_by_block_;
+  tsl::robin_map<uint64_t, std::vector<Ref>, map::PackedBlockHash> surface_by_key_;  // object mode
   std::vector<std::vector<uint8_t>> observed_;
   std::vector<size_t> observed_count_;
   size_t observed_total_ = 0, surface_total_ = 0;

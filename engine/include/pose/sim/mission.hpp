@@ -14,7 +14,9 @@
 
 #include "pose/map/occupancy_map.hpp"
 #include "pose/sensors/lidar_model.hpp"
+#include "pose/sensors/fusion.hpp"
 #include "pose/sensors/omni_camera.hpp"
+#include "pose/semantic/object_map.hpp"
 #include "pose/sim/ground_truth.hpp"
 #include "pose/sim/sim_world.hpp"
 #include "pose/sim/spot.hpp"
@@ -38,9 +40,16 @@ struct MissionOptions {
   /// docs/benchmarks.md).
   sensors::LidarOptions lidar{.channels = 32, .columns = 512};
   uint64_t seed = 1;
-  /// Panorama rendered at every posture observation (not per scan: rendering is costly and
-  /// only observations consume images); 0 × 0 disables the camera.
+  /// Panorama resolution; 0 × 0 disables the camera (and semantic mapping).
   int panorama_width = 1024, panorama_height = 512;
+  /// Camera frames are rendered at every posture observation and, while moving, with the
+  /// first scan after each camera_period_s (rendering a panorama costs ~10 scans).
+  double camera_period_s = 3.0;
+  /// Fuse each frame with its scan into object models; C_o then comes from the models
+  /// (POSE Sec. IV-A). Off: C_o from the occupancy map.
+  bool semantic_mapping = true;
+  sensors::FusionOptions fusion;            ///< d_max etc.
+  semantic::ObjectMapOptions object_map;    ///< δ_b, N_s; resolution follows resolution_m
 };
 
 struct TimeSample {
@@ -67,9 +76,12 @@ struct MissionResult {
   std::vector<ExecutedPosture> postures;
   std::vector<double> target_coverage; ///< per target when the loop stopped (truth.targets order)
   // Compute figures (wall clock; not part of the determinism contract).
-  double wall_s = 0.0, lidar_s = 0.0, insert_s = 0.0, coverage_s = 0.0, camera_s = 0.0;
+  double wall_s = 0.0, lidar_s = 0.0, insert_s = 0.0, coverage_s = 0.0, camera_s = 0.0, semantic_s = 0.0;
   size_t scans = 0, points = 0;
   std::unique_ptr<map::OccupancyMap> map;
+  std::unique_ptr<semantic::ObjectMap> objects;  ///< null without semantic mapping
+  sensors::FusionStats fusion;                   ///< summed over all frames
+  size_t frames = 0;
 };
 
 /// Called after every metrics sample (progress display).
@@ -79,12 +91,15 @@ using ProgressFn = std::function<void(const TimeSample&, double wall_s)>;
 using ScanFn = std::function<void(const map::OccupancyMap&, const SpotState&)>;
 /// Called with the panorama rendered at each posture observation (k = 0, 1, ...).
 using ObservationFn = std::function<void(const sensors::CameraFrame&, int k)>;
+/// Called after each camera frame was fused, with the object models as they now are.
+using ObjectsFn = std::function<void(const semantic::ObjectMap&, const sensors::CameraFrame&)>;
 
 /// Optional observers of a running mission.
 struct MissionHooks {
   ProgressFn progress = {};
   ScanFn on_scan = {};
   ObservationFn on_observation = {};
+  ObjectsFn on_objects = {};
 };
 
 MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const SpotParams& spot,

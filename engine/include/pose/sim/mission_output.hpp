@@ -16,7 +16,8 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth);
 /// black squares, the path in blue, executed postures as red stars. `px_per_m` scale.
 void writeTopDownPng(const MissionResult& r, const SimWorld& world, const std::filesystem::path& path,
                      double px_per_m = 10.0);
-/// Writes metrics.json, timeseries.csv, topdown.png and occupied_voxels.ply into `dir`.
+/// Writes metrics.json, timeseries.csv, topdown.png, occupied_voxels.ply and, with
+/// semantic mapping, objects.json and objects.{ply,pcd} into `dir`.
 void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const GroundTruth& truth,
                          const std::filesystem::path& dir);
 
