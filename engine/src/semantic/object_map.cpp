@@ -17,16 +17,19 @@ const ObjectModel* ObjectMap::find(uint32_t id) const {
 
 double ObjectMap::voxelOverlap(const sensors::Detection& d, const ObjectModel& o) const {
   const double inv = 1.0 / options_.resolution_m;
-  std::set<std::tuple<int, int, int>> keys;
+  std::vector<uint64_t> keys;
+  keys.reserve(d.points_W.size());
   for (const Vector3f& p : d.points_W) {
     const Vector3d s = p.cast<double>() * inv;
-    keys.emplace(static_cast<int>(std::floor(s.x())), static_cast<int>(std::floor(s.y())),
-                 static_cast<int>(std::floor(s.z())));
+    keys.push_back(packVoxelKey(map::VoxelKey(static_cast<int>(std::floor(s.x())), static_cast<int>(std::floor(s.y())),
+                                              static_cast<int>(std::floor(s.z())))));
   }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
   if (keys.empty()) return 0.0;
   size_t touching = 0;
-  for (const auto& [x, y, z] : keys) {
-    const map::VoxelKey k(x, y, z);
+  for (const uint64_t packed : keys) {
+    const map::VoxelKey k = unpackVoxelKey(packed);
     bool hit = o.hasVoxel(k);
     for (int axis = 0; axis < 3 && !hit; ++axis) {
       for (int sgn : {-1, 1}) {
@@ -59,9 +62,12 @@ std::vector<uint32_t> ObjectMap::integrate(const std::vector<sensors::Detection>
     const Vector3d centre = box.center();
 
     std::vector<std::pair<double, size_t>> by_voxels;  // (overlap, index)
+    AlignedBox3d near_box = box;  // only models within a voxel can share surface
+    near_box.min().array() -= 2 * options_.resolution_m;
+    near_box.max().array() += 2 * options_.resolution_m;
     for (size_t k = 0; k < objects_.size(); ++k) {
       const ObjectModel& o = *objects_[k];
-      if (o.classId() != d.class_id || claimed.count(o.id())) continue;
+      if (o.classId() != d.class_id || claimed.count(o.id()) || !o.box().intersects(near_box)) continue;
       const double overlap = voxelOverlap(d, o);
       if (overlap >= options_.min_voxel_overlap) by_voxels.emplace_back(overlap, k);
     }
