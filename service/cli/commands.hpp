@@ -29,6 +29,8 @@ struct SimArgs {
   int channels = 32;
   int columns = 512;
   double noise_m = 0.0;
+  bool no_semantic = false;
+  double camera_period_s = 3.0;
 };
 void addSimOptions(CLI::App* cmd, SimArgs* args);
 int runSimWith(const SimArgs& args);

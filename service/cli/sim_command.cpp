@@ -32,6 +32,8 @@ int runSim(const SimArgs& a) {
   options.lidar.columns = a.columns;
   options.lidar.range_noise_std_m = a.noise_m;
   options.fusion.detection_range_m = spec.profile == "real" ? 3.5 : 6.0;  // d_max (DESIGN.md §4)
+  options.semantic_mapping = !a.no_semantic;
+  options.camera_period_s = a.camera_period_s;
 
   std::printf("pose sim: scene %s (%.1f x %.1f m, %zu objects), method %s, seed %llu\n", spec.name.c_str(),
               spec.size_m.x(), spec.size_m.y(), spec.objects.size(), a.method.c_str(),
@@ -89,7 +91,8 @@ int runSim(const SimArgs& a) {
     }
     if (fragments > 0) std::printf("  (+%zu fragments of fewer than 20 voxels, in objects.json)\n", fragments);
   }
-  std::printf("target coverage (share of S_o* reconstructed by the object models):\n");
+  std::printf("target coverage (share of S_o* %s):\n",
+              r.objects ? "reconstructed by the object models" : "seen occupied in the map");
   for (size_t i = 0; i < truth.targets.size(); ++i) {
     std::printf("  %-16s %5.1f %%\n", truth.targets[i].name.c_str(), 100.0 * r.target_coverage[i]);
   }
@@ -113,6 +116,9 @@ void addSimOptions(CLI::App* cmd, SimArgs* a) {
   cmd->add_option("--channels", a->channels, "LiDAR channels")->capture_default_str();
   cmd->add_option("--columns", a->columns, "LiDAR columns")->capture_default_str();
   cmd->add_option("--noise", a->noise_m, "LiDAR range noise sigma (m)")->capture_default_str();
+  cmd->add_option("--camera-period", a->camera_period_s, "seconds between camera frames while moving")
+      ->capture_default_str();
+  cmd->add_flag("--no-semantic", a->no_semantic, "no camera-LiDAR fusion: C_o from the occupancy map");
 }
 
 CommandRunner addSimCommand(CLI::App& app) {

@@ -159,7 +159,7 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
     r.path.push_back(s);
     ++r.scans;
     r.points += scan.points_W.size();
-    if (camera && (observation || ts >= next_camera_t - 1e-9)) {
+    if (camera && (observation || (semantic && ts >= next_camera_t - 1e-9))) {
       const sensors::CameraFrame frame = cameraFrame(s, scan, ts);
       if (observation && hooks.on_observation) hooks.on_observation(frame, r.n_post - 1);
     }

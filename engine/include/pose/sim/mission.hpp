@@ -42,8 +42,8 @@ struct MissionOptions {
   uint64_t seed = 1;
   /// Panorama resolution; 0 × 0 disables the camera (and semantic mapping).
   int panorama_width = 1024, panorama_height = 512;
-  /// Camera frames are rendered at every posture observation and, while moving, with the
-  /// first scan after each camera_period_s (rendering a panorama costs ~10 scans).
+  /// Camera frames are rendered at every posture observation and, with semantic mapping,
+  /// also with the first scan after each camera_period_s (a panorama costs ~10 scans).
   double camera_period_s = 3.0;
   /// Fuse each frame with its scan into object models; C_o then comes from the models
   /// (POSE Sec. IV-A). Off: C_o from the occupancy map.
