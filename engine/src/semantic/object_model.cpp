@@ -8,23 +8,6 @@
 
 namespace pose::semantic {
 
-namespace {
-constexpr int kBits = 21;
-constexpr int64_t kBias = int64_t{1} << (kBits - 1);
-constexpr uint64_t kMask = (uint64_t{1} << kBits) - 1;
-}  // namespace
-
-uint64_t packVoxelKey(const map::VoxelKey& k) {
-  return (static_cast<uint64_t>(k.x() + kBias) << (2 * kBits)) | (static_cast<uint64_t>(k.y() + kBias) << kBits) |
-         static_cast<uint64_t>(k.z() + kBias);
-}
-
-map::VoxelKey unpackVoxelKey(uint64_t p) {
-  return map::VoxelKey(static_cast<int>(static_cast<int64_t>((p >> (2 * kBits)) & kMask) - kBias),
-                       static_cast<int>(static_cast<int64_t>((p >> kBits) & kMask) - kBias),
-                       static_cast<int>(static_cast<int64_t>(p & kMask) - kBias));
-}
-
 ObjectModel::ObjectModel(uint32_t id, uint16_t class_id, double resolution_m, int num_sectors)
     : id_(id), class_id_(class_id), resolution_(resolution_m), sectors_(static_cast<size_t>(num_sectors)) {
   requireArgument(resolution_m > 0, "ObjectModel", "resolution_m", resolution_m, "must be > 0");

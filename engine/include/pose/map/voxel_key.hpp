@@ -63,7 +63,13 @@ inline BlockIndex unpackBlock(uint64_t packed) {
                     static_cast<int>(static_cast<int64_t>(packed & kMask) - kBias));
 }
 
-/// Hash for packed block indices (the packing itself is not well spread).
+/// Packs a voxel key with |components| < 2^20 (±105 km at 0.1 m) into 64 bits, 21 bits
+/// per axis; order-preserving per axis, so sorted packed keys are sorted by (x, y, z).
+inline uint64_t packVoxelKey(const VoxelKey& k) { return packBlock(k); }
+inline VoxelKey unpackVoxelKey(uint64_t packed) { return unpackBlock(packed); }
+
+/// Hash for packed block indices and packed voxel keys (the packing itself is not well
+/// spread: std::hash<uint64_t> is the identity, and tsl maps index buckets by the low bits).
 struct PackedBlockHash {
   size_t operator()(uint64_t packed) const noexcept {
     packed ^= packed >> 33;

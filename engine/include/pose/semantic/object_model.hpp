@@ -41,9 +41,8 @@ struct OrientedBox {
   Vector3d size = Vector3d::Zero();      ///< full extents along the axes
 };
 
-/// Packs a voxel key (|components| < 2^20) into 64 bits; order-preserving per axis.
-uint64_t packVoxelKey(const map::VoxelKey& key);
-map::VoxelKey unpackVoxelKey(uint64_t packed);
+using map::packVoxelKey;
+using map::unpackVoxelKey;
 
 class ObjectModel {
  public:
@@ -84,7 +83,7 @@ class ObjectModel {
   uint32_t id_;
   uint16_t class_id_;
   double resolution_;
-  tsl::robin_set<uint64_t> voxels_;
+  tsl::robin_set<uint64_t, map::PackedBlockHash> voxels_;  // packed keys need a mixing hash
   Vector3d centre_sum_ = Vector3d::Zero();
   AlignedBox3d box_;
   std::vector<Vector3f> cloud_;
