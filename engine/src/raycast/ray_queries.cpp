@@ -86,29 +86,62 @@ RayCastResult castRay(const map::OccupancyMap& map, const Vector3d& origin_W,
   return result;
 }
 
+namespace {
+
+/// Walks one ray of an unknown-count query, marking the unknown voxels it reaches.
+void walkUnknown(const map::OccupancyMap& map, const Vector3d& origin_W, const Vector3d& dir,
+                 const UnknownCountOptions& options, map::OccupancyMap::ConstAccessor& accessor,
+                 internal::VoxelMarks& marks) {
+  double t0 = 0.0, t1 = options.max_range_m;
+  if (options.region_W && !clipToBox(origin_W, dir, *options.region_W, &t0, &t1)) return;
+  RayWalker walker(origin_W, clampedEnd(map, origin_W, dir, t1), 1.0 / map.resolution());
+  map::VoxelKey key;
+  while (walker.step(&key)) {
+    const map::VoxelState s = accessor.state(key);
+    if (s == map::VoxelState::kOccupied) return;
+    if (s != map::VoxelState::kUnknown) continue;
+    if (options.region_W && !options.region_W->contains(map.centerOf(key))) continue;
+    marks.testAndSet(key);
+  }
+}
+
+void requireUnknownQuery(const map::OccupancyMap& map, const Vector3d& origin_W, const UnknownCountOptions& options,
+                         const char* what) {
+  requireOrigin(map, origin_W, what);
+  requireArgument(options.max_range_m > 0.0 && std::isfinite(options.max_range_m), "UnknownCountOptions",
+                  "max_range_m", options.max_range_m, "must be finite and > 0");
+}
+
+}  // namespace
+
+std::vector<uint64_t> collectUnknownReached(const map::OccupancyMap& map, const Vector3d& origin_W,
+                                            std::span<const Vector3d> directions_W,
+                                            const UnknownCountOptions& options) {
+  requireUnknownQuery(map, origin_W, options, "collectUnknownReached");
+  // Reused between calls: the planner asks this many times per cycle.
+  thread_local internal::VoxelMarks marks;
+  marks.clear();
+  map::OccupancyMap::ConstAccessor accessor(map);
+  for (const Vector3d& d : directions_W) walkUnknown(map, origin_W, d, options, accessor, marks);
+  std::vector<uint64_t> keys;
+  for (size_t i = 0; i < marks.numBlocks(); ++i) {
+    const map::BlockIndex b = map::unpackBlock(marks.packedIndex(i));
+    const auto& m = marks.marks(i);
+    for (int v = 0; v < map::kVoxelsPerBlock; ++v) {
+      if (m[static_cast<size_t>(v)] != 0) keys.push_back(map::packVoxelKey(map::keyOf(b, v)));
+    }
+  }
+  std::sort(keys.begin(), keys.end());
+  return keys;
+}
+
 size_t countUnknownReached(const map::OccupancyMap& map, const Vector3d& origin_W,
                            std::span<const Vector3d> directions_W,
                            const UnknownCountOptions& options) {
-  requireOrigin(map, origin_W, "countUnknownReached");
-  requireArgument(options.max_range_m > 0.0 && std::isfinite(options.max_range_m),
-                  "UnknownCountOptions", "max_range_m", options.max_range_m,
-                  "must be finite and > 0");
-  const double inv_res = 1.0 / map.resolution();
+  requireUnknownQuery(map, origin_W, options, "countUnknownReached");
 
   auto walk = [&](const Vector3d& dir, map::OccupancyMap::ConstAccessor& accessor,
-                  internal::VoxelMarks& marks) {
-    double t0 = 0.0, t1 = options.max_range_m;
-    if (options.region_W && !clipToBox(origin_W, dir, *options.region_W, &t0, &t1)) return;
-    RayWalker walker(origin_W, clampedEnd(map, origin_W, dir, t1), inv_res);
-    map::VoxelKey key;
-    while (walker.step(&key)) {
-      const map::VoxelState s = accessor.state(key);
-      if (s == map::VoxelState::kOccupied) return;
-      if (s != map::VoxelState::kUnknown) continue;
-      if (options.region_W && !options.region_W->contains(map.centerOf(key))) continue;
-      marks.testAndSet(key);
-    }
-  };
+                  internal::VoxelMarks& marks) { walkUnknown(map, origin_W, dir, options, accessor, marks); };
 
   auto countMarks = [](const internal::VoxelMarks& marks) {
     size_t n = 0;

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <optional>
 #include <span>
+#include <vector>
 
 #include "pose/map/occupancy_map.hpp"
 
@@ -45,5 +46,12 @@ struct UnknownCountOptions {
 size_t countUnknownReached(const map::OccupancyMap& map, const Vector3d& origin_W,
                            std::span<const Vector3d> directions_W,
                            const UnknownCountOptions& options);
+
+/// The distinct unknown voxels that countUnknownReached counts, as sorted packed keys
+/// (map::packVoxelKey) — for set arithmetic such as "new coverage over already chosen
+/// viewpoints". Sequential.
+std::vector<uint64_t> collectUnknownReached(const map::OccupancyMap& map, const Vector3d& origin_W,
+                                            std::span<const Vector3d> directions_W,
+                                            const UnknownCountOptions& options);
 
 }  // namespace pose::raycast
