@@ -59,7 +59,11 @@ pose_add_module(planning
   SOURCES src/planning/tsp/cost_matrix.cpp src/planning/tsp/held_karp.cpp
           src/planning/tsp/tour_search.cpp src/planning/tsp/tsp_solver.cpp
           src/planning/tsp/tsplib.cpp
-  PUBLIC_DEPS pose::core)
+          src/planning/traversability.cpp src/planning/path_search.cpp src/planning/exploration.cpp
+          src/planning/semantic_viewpoints.cpp src/planning/exploration_planner.cpp
+          src/planning/executor.cpp
+  PUBLIC_DEPS pose::core pose::map pose::raycast pose::semantic
+  PRIVATE_DEPS opencv_core opencv_imgproc)
 
 # Umbrella target: link this to get the whole engine.
 add_library(pose_engine INTERFACE)

@@ -1,0 +1,120 @@
+#pragma once
+/// Receding-horizon executor (POSE Sec. IV-E): turns the planner's tours into robot
+/// commands, one short leg at a time, re-planning periodically and on events.
+///
+/// State machine (one transition per next() call):
+///
+///   kPlan ──tour──▶ kTravel ──at semantic vp──▶ kAlign ──yaw reached──▶ capture ─▶ kPlan
+///     │               │  ├─at exploration vp──────────────────────────────────▶ kPlan
+///     │               │  ├─period elapsed / new object / leg invalid ─────────▶ kPlan
+///     │               │  └─blocked (the last leg was cut short)──▶ kRecover ──▶ kPlan
+///     └─empty tour──▶ kDone ("exploration complete")     (repeated blocks ──▶ kDone "stuck")
+///
+/// kTravel emits Move commands of at most max_leg_m along the simplified path to the first
+/// tour viewpoint, each validated against the current grid first (planning through unknown
+/// space is allowed; a leg that now crosses a blocked cell triggers a re-plan). kRecover
+/// backs up along the travelled path. A viewpoint on whose way the robot was blocked
+/// `max_blocks_per_target` times is excluded from later tours. Every decision that changes
+/// the plan is logged with the simulated time.
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "pose/planning/exploration_planner.hpp"
+
+namespace pose::planning {
+
+struct RobotCommand {
+  enum class Kind : uint8_t {
+    kMove,      ///< turn to face (x, y), then walk there
+    kMoveBack,  ///< walk backwards to (x, y), keeping the body facing away from it
+    kTurn,      ///< turn in place to yaw
+    kCapture,   ///< level observation: one scan and one camera frame, no posture
+  };
+  Kind kind = Kind::kMove;
+  double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;
+};
+
+struct ExecutorOptions {
+  double replan_period_s = 2.0;
+  double max_leg_m = 1.5;
+  double arrive_tolerance_m = 0.3;
+  double yaw_tolerance_rad = 5.0 * 3.14159265358979323846 / 180.0;
+  double backup_m = 1.0;           ///< how far recovery backs up along the travelled path
+  int max_blocks_per_target = 2;   ///< then the viewpoint is excluded
+  int max_blocked_streak = 8;      ///< consecutive blocked legs without progress: stuck
+  int max_calls_without_time = 20; ///< next() calls at one simulated time: stuck (never a hang)
+};
+
+/// What the executor sees at each call.
+struct ExecutorInput {
+  double t_s = 0.0;
+  Vector2d position_W = Vector2d::Zero();
+  double yaw_rad = 0.0;
+  const map::OccupancyMap* map = nullptr;
+  const semantic::ObjectMap* objects = nullptr;  ///< may be null
+  std::span<const uint64_t> touched_blocks;      ///< map blocks changed since the last call
+  bool blocked = false;                          ///< the last command was cut short by a collision
+};
+
+struct ExecutorEvent {
+  double t_s;
+  std::string text;
+};
+
+class Executor {
+ public:
+  enum class State : uint8_t { kPlan, kTravel, kAlign, kRecover, kDone };
+
+  Executor(const PlannerConfig& config, const RobotModel& robot, const ExecutorOptions& options = {});
+
+  /// The next command, or nothing once the executor is done (see endReason()).
+  std::optional<RobotCommand> next(const ExecutorInput& in);
+
+  State state() const { return state_; }
+  /// "exploration_complete" or "stuck" once done; empty before.
+  const std::string& endReason() const { return end_reason_; }
+  const std::vector<ExecutorEvent>& events() const { return events_; }
+  /// Wall-clock time of every planning cycle (ms).
+  const std::vector<double>& cycleTimesMs() const { return cycle_ms_; }
+  const Plan& lastPlan() const { return last_plan_; }
+  const std::optional<Viewpoint>& target() const { return target_; }
+  ExplorationPlanner& planner() { return planner_; }
+  const ExplorationPlanner& planner() const { return planner_; }
+  size_t visitedSemanticViewpoints() const { return visited_semantic_; }
+
+ private:
+  bool replan(const ExecutorInput& in, const std::string& why);
+  std::optional<RobotCommand> finish(const ExecutorInput& in, const std::string& reason, const std::string& text);
+  void log(double t_s, const std::string& text);
+  std::optional<RobotCommand> recover(const ExecutorInput& in);
+
+  ExplorationPlanner planner_;
+  ExecutorOptions options_;
+  State state_ = State::kPlan;
+  std::string end_reason_;
+  std::vector<ExecutorEvent> events_;
+  std::vector<double> cycle_ms_;
+  Plan last_plan_;
+  std::optional<Viewpoint> target_;
+  std::vector<Vector2d> waypoints_;
+  std::vector<Vector2d> history_;  ///< travelled positions, ≥ 0.5 m apart
+  std::vector<Viewpoint> excluded_;
+  Vector2d last_position_ = Vector2d::Zero();
+  bool have_last_position_ = false;
+  bool started_ = false;
+  double last_call_t_ = -1e9;
+  int calls_at_same_time_ = 0;
+  double last_plan_t_ = -1e9;
+  size_t last_object_count_ = 0;
+  int blocks_on_target_ = 0;
+  int blocked_streak_ = 0;
+  Vector2d streak_start_ = Vector2d::Zero();
+  size_t visited_semantic_ = 0;
+};
+
+const char* toString(Executor::State s);
+
+}  // namespace pose::planning

@@ -1,0 +1,126 @@
+#pragma once
+/// One planning cycle of the exploration planner (POSE Sec. IV-E and DESIGN.md §5, the
+/// planar `sedem` configuration): traversability update → robot Dijkstra field →
+/// frontiers → exploration viewpoints (eq. 9) → semantic sector viewpoints with S(v) →
+/// open TSP from the robot over both sets, cost = path cost / u + turning / ω, warm-started
+/// from the previous cycle's order.
+///
+/// The planner owns only caches (grid, gain cache, last order) and the sector book; the
+/// maps are passed in each cycle, so the same planner serves the simulator and a robot.
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "pose/map/occupancy_map.hpp"
+#include "pose/planning/exploration.hpp"
+#include "pose/planning/path_search.hpp"
+#include "pose/planning/semantic_viewpoints.hpp"
+#include "pose/planning/traversability.hpp"
+#include "pose/semantic/object_map.hpp"
+
+namespace pose::planning {
+
+/// What the planner needs to know about the robot (filled from the robot's profile).
+struct RobotModel {
+  double speed_mps = 1.2;        ///< u
+  double turn_rate_radps = 0.6;  ///< ω
+  double footprint_length_m = 1.1, footprint_width_m = 0.5;
+  double lidar_height_m = 0.70;
+  double camera_height_m = 0.80;
+  double camera_forward_m = 0.15;
+};
+
+struct PlannerConfig {
+  std::string method = "sedem";
+  AlignedBox3d bounds_W{Vector3d(0, 0, 0), Vector3d(10, 10, 3)};  ///< exploration volume
+  TraversabilityOptions traversability;  ///< bounds_W is set from the 3D bounds
+  GainOptions gain;                      ///< region_W and sensor height set from bounds/robot
+  ExplorationOptions exploration;
+  SemanticViewpointOptions semantic;
+  std::vector<uint16_t> target_classes;  ///< classes whose objects are inspected
+  int min_frontier_cells = 5;
+  /// Nearest (by path cost) semantic viewpoints that go into one tour; the rest wait for a
+  /// later cycle (keeps the cost matrix, one Dijkstra field per node, within budget).
+  int max_semantic_viewpoints = 16;
+  int64_t tsp_iterations = 200;          ///< fixed budget: cycles are deterministic
+  uint64_t seed = 1;
+};
+
+struct Viewpoint {
+  enum class Kind : uint8_t { kExploration, kSemantic };
+  Kind kind = Kind::kExploration;
+  Vector2d position_W = Vector2d::Zero();
+  int cell = -1;
+  double yaw_rad = 0.0;   ///< semantic: base yaw facing the object; exploration: unused
+  uint32_t object_id = 0; ///< semantic only
+  int sector = -1;        ///< semantic only
+  double value = 0.0;     ///< exploration: reward r(P); semantic: S(v) in px²
+  bool hasYaw() const { return kind == Kind::kSemantic; }
+};
+
+struct PlanStats {
+  double ms = 0.0;
+  size_t frontier_clusters = 0, exploration_viewpoints = 0, semantic_candidates = 0, semantic_viewpoints = 0;
+  size_t gain_evaluations = 0;  ///< cumulative
+  double tour_cost = 0.0;
+};
+
+struct Plan {
+  std::vector<Viewpoint> tour;  ///< visiting order, robot excluded
+  PlanStats stats;
+  bool empty() const { return tour.empty(); }
+};
+
+class ExplorationPlanner {
+ public:
+  /// Throws InvalidArgument for an empty bounds box or bad options (naming the field).
+  ExplorationPlanner(const PlannerConfig& config, const RobotModel& robot);
+
+  /// Brings the caches up to date with the map: the grid cells under `touched_blocks` and
+  /// the gain cache around the segment the robot scanned along since the last call.
+  void integrate(const map::OccupancyMap& map, std::span<const uint64_t> touched_blocks,
+                 const Vector2d& scanned_from_W, const Vector2d& scanned_to_W, double t_s);
+
+  /// Plans a tour from the robot at (x, y, ψ). `objects` may be null (no semantic mapping).
+  Plan plan(const map::OccupancyMap& map, const semantic::ObjectMap* objects, const Vector2d& robot_W,
+            double robot_yaw_rad, double t_s = 0.0);
+
+  /// Cell path from the robot (the field of the last plan()) to a viewpoint, as waypoints.
+  std::vector<Vector2d> pathTo(const Viewpoint& v) const;
+
+  /// Keeps a viewpoint out of later tours (the executor could not get there): a semantic
+  /// one retires its sector, an exploration one bars candidates within 1 m of it.
+  void exclude(const Viewpoint& v);
+
+  SectorBook& sectors() { return sectors_; }
+  const SectorBook& sectors() const { return sectors_; }
+  const TraversabilityGrid& grid() const { return grid_; }
+  const PlannerConfig& config() const { return config_; }
+  const RobotModel& robot() const { return robot_; }
+  /// Semantic candidates of the last plan() (all surviving, before the per-sector choice).
+  const std::vector<SemanticCandidate>& lastCandidates() const { return candidates_; }
+
+ private:
+  std::vector<int> warmStart(const std::vector<Viewpoint>& nodes) const;
+
+  PlannerConfig config_;
+  RobotModel robot_;
+  TraversabilityGrid grid_;
+  GainEvaluator gains_;
+  SectorBook sectors_;
+  std::optional<DistanceField> robot_field_;
+  std::vector<Viewpoint> last_tour_;
+  std::vector<SemanticCandidate> candidates_;
+  CandidateCache candidate_cache_;
+  std::vector<Vector2d> excluded_positions_;
+};
+
+/// Travel-time cost of going from viewpoint a (heading `a_yaw`, or any heading when
+/// !has_a_yaw) to b over a path of cost `path_m`: path_m/u + the turn at departure towards
+/// b and, when b has a yaw, the turn at arrival into it, over ω.
+double travelTime(const Vector2d& a, bool has_a_yaw, double a_yaw, const Viewpoint& b, double path_m,
+                  const RobotModel& robot);
+
+}  // namespace pose::planning

@@ -1,0 +1,211 @@
+#include "pose/planning/executor.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace pose::planning {
+namespace {
+
+double wrap(double a) {
+  a = std::remainder(a, 2.0 * kPi);
+  return a <= -kPi ? a + 2.0 * kPi : a;
+}
+
+/// "(x, y)" with one decimal.
+std::string at(double x, double y) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "(%.1f, %.1f)", x, y);
+  return buf;
+}
+
+std::string describe(const Viewpoint& v) {
+  if (v.kind == Viewpoint::Kind::kSemantic) {
+    return "semantic viewpoint (object " + std::to_string(v.object_id) + ", sector " + std::to_string(v.sector) +
+           ") at " + at(v.position_W.x(), v.position_W.y());
+  }
+  return "exploration viewpoint at " + at(v.position_W.x(), v.position_W.y());
+}
+
+}  // namespace
+
+const char* toString(Executor::State s) {
+  switch (s) {
+    case Executor::State::kPlan: return "plan";
+    case Executor::State::kTravel: return "travel";
+    case Executor::State::kAlign: return "align";
+    case Executor::State::kRecover: return "recover";
+    case Executor::State::kDone: return "done";
+  }
+  return "?";
+}
+
+Executor::Executor(const PlannerConfig& config, const RobotModel& robot, const ExecutorOptions& options)
+    : planner_(config, robot), options_(options) {}
+
+void Executor::log(double t_s, const std::string& text) {
+  events_.push_back({t_s, text});
+  if (std::getenv("POSE_PLANNER_PROFILE")) std::fprintf(stderr, "%.1f s  %s\n", t_s, text.c_str());
+}
+
+std::optional<RobotCommand> Executor::finish(const ExecutorInput& in, const std::string& reason,
+                                             const std::string& text) {
+  state_ = State::kDone;
+  end_reason_ = reason;
+  log(in.t_s, text);
+  return std::nullopt;
+}
+
+bool Executor::replan(const ExecutorInput& in, const std::string& why) {
+  last_plan_ = planner_.plan(*in.map, in.objects, in.position_W, in.yaw_rad, in.t_s);
+  cycle_ms_.push_back(last_plan_.stats.ms);
+  last_plan_t_ = in.t_s;
+  last_object_count_ = in.objects ? in.objects->objects().size() : 0;
+  const std::optional<Viewpoint> previous = target_;
+  target_.reset();
+  waypoints_.clear();
+  if (last_plan_.empty()) return false;
+  target_ = last_plan_.tour.front();
+  const bool same = previous && ((previous->kind == Viewpoint::Kind::kSemantic &&
+                                  target_->kind == Viewpoint::Kind::kSemantic &&
+                                  previous->object_id == target_->object_id && previous->sector == target_->sector) ||
+                                 (previous->kind == target_->kind &&
+                                  (previous->position_W - target_->position_W).norm() < 1.0));
+  if (!same) {
+    blocks_on_target_ = 0;
+    log(in.t_s, "plan (" + why + "): next " + describe(*target_) + ", tour of " +
+                    std::to_string(last_plan_.tour.size()) + " viewpoints");
+  }
+  waypoints_ = planner_.pathTo(*target_);
+  if (!waypoints_.empty()) waypoints_.erase(waypoints_.begin());  // the robot's own cell
+  if (waypoints_.empty()) waypoints_.push_back(target_->position_W);
+  state_ = State::kTravel;
+  return true;
+}
+
+std::optional<RobotCommand> Executor::recover(const ExecutorInput& in) {
+  // Back up to the latest travelled position at least backup_m away.
+  while (!history_.empty() && (history_.back() - in.position_W).norm() < options_.backup_m) history_.pop_back();
+  state_ = State::kRecover;
+  target_.reset();
+  waypoints_.clear();
+  if (history_.empty()) return std::nullopt;
+  const Vector2d back = history_.back();
+  history_.pop_back();
+  log(in.t_s, "recover: backing up to " + at(back.x(), back.y()));
+  return RobotCommand{RobotCommand::Kind::kMoveBack, back.x(), back.y(), 0.0};
+}
+
+std::optional<RobotCommand> Executor::next(const ExecutorInput& in) {
+  if (state_ == State::kDone) return std::nullopt;
+  // Commands that take no time (captures, zero-length legs) must not repeat forever.
+  if (in.t_s > last_call_t_ + 1e-9) {
+    last_call_t_ = in.t_s;
+    calls_at_same_time_ = 0;
+  } else if (++calls_at_same_time_ > options_.max_calls_without_time) {
+    return finish(in, "stuck", "stuck: " + std::to_string(calls_at_same_time_) + " commands at " +
+                                   at(in.position_W.x(), in.position_W.y()) + " without time passing");
+  }
+  planner_.integrate(*in.map, in.touched_blocks, have_last_position_ ? last_position_ : in.position_W, in.position_W,
+                     in.t_s);
+  last_position_ = in.position_W;
+  have_last_position_ = true;
+  if (history_.empty() || (history_.back() - in.position_W).norm() >= 0.5) history_.push_back(in.position_W);
+  if (!started_) {  // look around before the first plan: the map is still empty
+    started_ = true;
+    log(in.t_s, "start at " + at(in.position_W.x(), in.position_W.y()) + ": initial observation");
+    return RobotCommand{RobotCommand::Kind::kCapture, in.position_W.x(), in.position_W.y(), in.yaw_rad};
+  }
+
+  bool force = false;
+  std::string why = "period";
+  if (in.blocked) {
+    if (blocked_streak_ == 0) streak_start_ = in.position_W;
+    ++blocked_streak_;
+    log(in.t_s, "blocked at " + at(in.position_W.x(), in.position_W.y()) +
+                    (target_ ? " on the way to " + describe(*target_) : std::string()));
+    if (blocked_streak_ >= options_.max_blocked_streak) {
+      return finish(in, "stuck",
+                    "stuck: " + std::to_string(blocked_streak_) + " blocked legs in a row near " +
+                        at(streak_start_.x(), streak_start_.y()));
+    }
+    if (target_ && ++blocks_on_target_ >= options_.max_blocks_per_target) {
+      log(in.t_s, "excluding " + describe(*target_) + " (blocked " + std::to_string(blocks_on_target_) + " times)");
+      planner_.exclude(*target_);
+      target_.reset();
+    }
+    if (blocked_streak_ >= 2) {
+      if (auto cmd = recover(in)) return cmd;
+    }
+    force = true;
+    why = "blocked";
+  } else if (blocked_streak_ > 0 && (in.position_W - streak_start_).norm() > 0.5) {
+    blocked_streak_ = 0;
+  }
+
+  // Arrival.
+  if (target_ && (in.position_W - target_->position_W).norm() <= options_.arrive_tolerance_m) {
+    if (target_->kind == Viewpoint::Kind::kSemantic) {
+      if (std::abs(wrap(target_->yaw_rad - in.yaw_rad)) > options_.yaw_tolerance_rad) {
+        state_ = State::kAlign;
+        return RobotCommand{RobotCommand::Kind::kTurn, 0.0, 0.0, target_->yaw_rad};
+      }
+      planner_.sectors().retire(target_->object_id, target_->sector);
+      ++visited_semantic_;
+      log(in.t_s, "observed from " + describe(*target_));
+      target_.reset();
+      state_ = State::kPlan;
+      return RobotCommand{RobotCommand::Kind::kCapture, in.position_W.x(), in.position_W.y(), in.yaw_rad};
+    }
+    // Visited: later tours skip it even if some gain is left (unknown space it cannot see
+    // would otherwise keep it first in the tour while the robot stands on it).
+    planner_.exclude(*target_);
+    target_.reset();
+    force = true;
+    why = "arrived";
+  }
+
+  const size_t objects_now = in.objects ? in.objects->objects().size() : 0;
+  if (!force && objects_now != last_object_count_) {
+    force = true;
+    why = "new object";
+  }
+  if (force || !target_ || in.t_s - last_plan_t_ >= options_.replan_period_s) {
+    if (!replan(in, target_ ? why : (force ? why : "no target"))) {
+      return finish(in, "exploration_complete",
+                    "exploration complete: no reachable frontier or open sector left");
+    }
+  }
+
+  // Follow the local path; validate the leg against the current map first.
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    while (waypoints_.size() > 1 && (waypoints_.front() - in.position_W).norm() < 0.05) {
+      waypoints_.erase(waypoints_.begin());
+    }
+    const Vector2d w = waypoints_.front();
+    const Vector2d d = w - in.position_W;
+    const double len = d.norm();
+    // The robot's own cell may be inside the inflation band: check from 0.3 m on.
+    const Vector2d from = len > 0.3 ? Vector2d(in.position_W + d * (0.3 / len)) : w;
+    if (len <= 0.3 || planner_.grid().segmentClear(from, w)) {
+      const double step = std::min(len, options_.max_leg_m);
+      const Vector2d to = len > 0 ? Vector2d(in.position_W + d * (step / len)) : w;
+      if (step >= len && waypoints_.size() > 1) waypoints_.erase(waypoints_.begin());
+      state_ = State::kTravel;
+      return RobotCommand{RobotCommand::Kind::kMove, to.x(), to.y(), 0.0};
+    }
+    log(in.t_s, "leg to " + at(w.x(), w.y()) + " crosses an obstacle now: re-planning");
+    if (!replan(in, "leg invalid")) {
+      return finish(in, "exploration_complete", "exploration complete: no reachable frontier or open sector left");
+    }
+  }
+  // Even the fresh plan's first leg is not clear (the robot stands in an inflated band):
+  // take it anyway; the simulator or robot reports a real collision as blocked.
+  const Vector2d w = waypoints_.front();
+  const Vector2d d = w - in.position_W;
+  const double step = std::min(d.norm(), options_.max_leg_m);
+  const Vector2d to = d.norm() > 0 ? Vector2d(in.position_W + d * (step / d.norm())) : w;
+  return RobotCommand{RobotCommand::Kind::kMove, to.x(), to.y(), 0.0};
+}
+
+}  // namespace pose::planning

@@ -1,0 +1,241 @@
+#include "pose/planning/exploration_planner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <limits>
+
+#include "pose/core/error.hpp"
+#include "pose/planning/tsp/tsp_solver.hpp"
+
+namespace pose::planning {
+namespace {
+
+/// Cost of a pair no path connects: large enough that the tour visits it last.
+constexpr double kDisconnectedS = 1e6;
+
+double wrap(double a) {
+  a = std::fmod(a + kPi, 2.0 * kPi);
+  if (a < 0) a += 2.0 * kPi;
+  return a - kPi;
+}
+
+TraversabilityOptions withBounds(TraversabilityOptions t, const AlignedBox3d& b) {
+  t.bounds_W = Eigen::AlignedBox2d(b.min().head<2>(), b.max().head<2>());
+  return t;
+}
+
+GainOptions withRegion(GainOptions g, const AlignedBox3d& b, const RobotModel& r) {
+  g.region_W = b;
+  g.sensor_height_m = r.lidar_height_m;
+  return g;
+}
+
+bool sameViewpoint(const Viewpoint& a, const Viewpoint& b) {
+  if (a.kind != b.kind) return false;
+  if (a.kind == Viewpoint::Kind::kSemantic) return a.object_id == b.object_id && a.sector == b.sector;
+  return (a.position_W - b.position_W).norm() < 1.0;
+}
+
+}  // namespace
+
+double travelTime(const Vector2d& a, bool has_a_yaw, double a_yaw, const Viewpoint& b, double path_m,
+                  const RobotModel& robot) {
+  if (!std::isfinite(path_m)) return kDisconnectedS;
+  double turn = 0.0;
+  const Vector2d d = b.position_W - a;
+  if (d.norm() > 1e-6) {
+    const double bearing = std::atan2(d.y(), d.x());
+    if (has_a_yaw) turn += std::abs(wrap(bearing - a_yaw));
+    if (b.hasYaw()) turn += std::abs(wrap(b.yaw_rad - bearing));
+  } else if (has_a_yaw && b.hasYaw()) {
+    turn += std::abs(wrap(b.yaw_rad - a_yaw));
+  }
+  return path_m / robot.speed_mps + turn / robot.turn_rate_radps;
+}
+
+ExplorationPlanner::ExplorationPlanner(const PlannerConfig& config, const RobotModel& robot)
+    : config_(config),
+      robot_(robot),
+      grid_(withBounds(config.traversability, config.bounds_W)),
+      gains_(withRegion(config.gain, config.bounds_W, robot)) {
+  requireArgument(robot.speed_mps > 0, "RobotModel", "speed_mps", robot.speed_mps, "must be > 0");
+  requireArgument(robot.turn_rate_radps > 0, "RobotModel", "turn_rate_radps", robot.turn_rate_radps, "must be > 0");
+  requireArgument(config.semantic.num_sectors > 0, "SemanticViewpointOptions", "num_sectors",
+                  config.semantic.num_sectors, "must be > 0");
+  config_.exploration.speed_mps = robot.speed_mps;
+  config_.semantic.camera_height_m = robot.camera_height_m;
+  config_.semantic.camera_forward_m = robot.camera_forward_m;
+  config_.semantic.footprint_length_m = robot.footprint_length_m;
+  config_.semantic.footprint_width_m = robot.footprint_width_m;
+}
+
+void ExplorationPlanner::integrate(const map::OccupancyMap& map, std::span<const uint64_t> touched_blocks,
+                                   const Vector2d& from, const Vector2d& to, double t_s) {
+  grid_.update(map, touched_blocks);
+  gains_.setTime(t_s);
+  if (!touched_blocks.empty()) gains_.invalidateAround(grid_, from, to, t_s);
+}
+
+std::vector<int> ExplorationPlanner::warmStart(const std::vector<Viewpoint>& nodes) const {
+  // Previous order where its viewpoints survive, the new ones after them.
+  std::vector<int> order{0};
+  std::vector<uint8_t> used(nodes.size(), 0);
+  for (const Viewpoint& prev : last_tour_) {
+    for (size_t i = 0; i < nodes.size(); ++i) {
+      if (!used[i] && sameViewpoint(prev, nodes[i])) {
+        used[i] = 1;
+        order.push_back(static_cast<int>(i) + 1);
+        break;
+      }
+    }
+  }
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    if (!used[i]) order.push_back(static_cast<int>(i) + 1);
+  }
+  return order;
+}
+
+Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::ObjectMap* objects,
+                              const Vector2d& robot_W, double robot_yaw, double t_s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Plan plan;
+  Vector2i rc = grid_.cellOf(robot_W);
+  rc = rc.cwiseMax(Vector2i(0, 0)).cwiseMin(Vector2i(grid_.width() - 1, grid_.height() - 1));
+  robot_field_.emplace(grid_, grid_.index(rc));
+  const DistanceField& field = *robot_field_;
+
+  // Exploration viewpoints.
+  const std::vector<FrontierCluster> clusters = findFrontiers(grid_, config_.min_frontier_cells);
+  const auto t1 = std::chrono::steady_clock::now();
+  const std::vector<ExplorationViewpoint> evs =
+      selectExplorationViewpoints(map, grid_, field, clusters, gains_, config_.exploration);
+  const auto t2 = std::chrono::steady_clock::now();
+  std::vector<Viewpoint> nodes;
+  for (const ExplorationViewpoint& e : evs) {
+    if (std::any_of(excluded_positions_.begin(), excluded_positions_.end(),
+                    [&](const Vector2d& p) { return (p - e.position_W).norm() < 1.0; })) {
+      continue;
+    }
+    Viewpoint v;
+    v.kind = Viewpoint::Kind::kExploration;
+    v.position_W = e.position_W;
+    v.cell = e.cell;
+    v.value = e.reward;
+    nodes.push_back(v);
+  }
+
+  // Semantic viewpoints: the geometric default, best candidate per open sector.
+  candidates_.clear();
+  if (objects != nullptr) {
+    for (const auto& obj : objects->objects()) {
+      if (std::find(config_.target_classes.begin(), config_.target_classes.end(), obj->classId()) ==
+          config_.target_classes.end()) {
+        continue;
+      }
+      const std::vector<SemanticCandidate> c = candidate_cache_.candidates(map, grid_, field, *obj, config_.semantic, t_s);
+      candidates_.insert(candidates_.end(), c.begin(), c.end());
+    }
+  }
+  std::vector<SemanticCandidate> best = bestPerSector(candidates_, sectors_);
+  std::stable_sort(best.begin(), best.end(),
+                   [&](const auto& a, const auto& b) { return field.cost(a.cell) < field.cost(b.cell); });
+  if (static_cast<int>(best.size()) > config_.max_semantic_viewpoints) {
+    best.resize(static_cast<size_t>(config_.max_semantic_viewpoints));
+  }
+  for (const SemanticCandidate& s : best) {
+    Viewpoint v;
+    v.kind = Viewpoint::Kind::kSemantic;
+    v.position_W = s.position_W;
+    v.cell = s.cell;
+    v.yaw_rad = s.yaw_rad;
+    v.object_id = s.object_id;
+    v.sector = s.sector;
+    v.value = s.score_px2;
+    nodes.push_back(v);
+  }
+  const auto t3 = std::chrono::steady_clock::now();
+  plan.stats.frontier_clusters = clusters.size();
+  plan.stats.exploration_viewpoints = evs.size();
+  plan.stats.semantic_candidates = candidates_.size();
+  plan.stats.semantic_viewpoints = best.size();
+
+  if (!nodes.empty()) {
+    // Cost matrix: node 0 is the robot; one early-stopping Dijkstra field per viewpoint.
+    const int n = static_cast<int>(nodes.size()) + 1;
+    std::vector<int> cells;
+    for (const Viewpoint& v : nodes) cells.push_back(v.cell);
+    std::vector<double> costs(static_cast<size_t>(n) * n, 0.0);
+    for (int j = 1; j < n; ++j) {
+      costs[static_cast<size_t>(j)] =
+          travelTime(robot_W, true, robot_yaw, nodes[static_cast<size_t>(j - 1)], field.cost(cells[j - 1]), robot_);
+    }
+    for (int i = 1; i < n; ++i) {
+      const Viewpoint& a = nodes[static_cast<size_t>(i - 1)];
+      // Straight, clear legs cost their length; a Dijkstra field (stopping once settled)
+      // serves only the targets out of sight.
+      std::vector<double> path(static_cast<size_t>(n), kUnreachable);
+      std::vector<int> hidden;
+      for (int j = 1; j < n; ++j) {
+        if (i == j) continue;
+        const Viewpoint& b = nodes[static_cast<size_t>(j - 1)];
+        if (grid_.segmentClear(a.position_W, b.position_W)) {
+          path[static_cast<size_t>(j)] = (b.position_W - a.position_W).norm();
+        } else {
+          hidden.push_back(cells[static_cast<size_t>(j - 1)]);
+        }
+      }
+      if (!hidden.empty()) {
+        const DistanceField fi(grid_, a.cell, hidden);
+        for (int j = 1; j < n; ++j) {
+          if (i != j && path[static_cast<size_t>(j)] == kUnreachable) path[static_cast<size_t>(j)] = fi.cost(cells[j - 1]);
+        }
+      }
+      for (int j = 1; j < n; ++j) {
+        if (i == j) continue;
+        costs[static_cast<size_t>(i) * n + j] =
+            travelTime(a.position_W, a.hasYaw(), a.yaw_rad, nodes[static_cast<size_t>(j - 1)], path[static_cast<size_t>(j)], robot_);
+      }
+    }
+    const CostMatrix matrix(n, std::move(costs));
+    TspOptions to;
+    to.time_limit_ms = std::numeric_limits<double>::infinity();
+    to.max_iterations = config_.tsp_iterations;
+    to.seed = config_.seed;
+    to.warm_start = warmStart(nodes);
+    const TspResult r = solveTsp(matrix, TourEnds::openFrom(0), to);
+    for (size_t k = 1; k < r.order.size(); ++k) plan.tour.push_back(nodes[static_cast<size_t>(r.order[k] - 1)]);
+    plan.stats.tour_cost = r.cost;
+  }
+  last_tour_ = plan.tour;
+  if (std::getenv("POSE_PLANNER_PROFILE")) {
+    auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+    const auto t4 = std::chrono::steady_clock::now();
+    std::fprintf(stderr, "plan: field+frontiers %.1f ms (%zu clusters), exploration %.1f ms (%zu, gains %zu), semantic %.1f ms (%zu), tsp %.1f ms\n",
+                 ms(t0, t1), clusters.size(), ms(t1, t2), evs.size(), gains_.evaluations(), ms(t2, t3), best.size(), ms(t3, t4));
+  }
+  plan.stats.gain_evaluations = gains_.evaluations();
+  plan.stats.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return plan;
+}
+
+void ExplorationPlanner::exclude(const Viewpoint& v) {
+  if (v.kind == Viewpoint::Kind::kSemantic) {
+    sectors_.retire(v.object_id, v.sector);
+  } else {
+    excluded_positions_.push_back(v.position_W);
+  }
+}
+
+std::vector<Vector2d> ExplorationPlanner::pathTo(const Viewpoint& v) const {
+  if (!robot_field_) return {};
+  const std::vector<int> cells = robot_field_->cellsTo(v.cell);
+  if (cells.empty()) return {};
+  std::vector<Vector2d> wps = simplifyPath(grid_, cells);
+  wps.back() = v.position_W;  // the exact viewpoint, not its cell centre
+  return wps;
+}
+
+}  // namespace pose::planning
