@@ -65,6 +65,10 @@ pose_add_module(planning
   PUBLIC_DEPS pose::core pose::map pose::raycast pose::semantic
   PRIVATE_DEPS opencv_core opencv_imgproc)
 
+pose_add_module(methods
+  SOURCES src/methods/methods.cpp
+  PUBLIC_DEPS pose::planning pose::sim)
+
 # Umbrella target: link this to get the whole engine.
 add_library(pose_engine INTERFACE)
 add_library(pose::engine ALIAS pose_engine)

@@ -30,3 +30,6 @@ pose_add_test(pose_sim_test
 pose_add_test(pose_semantic_test
   SOURCES semantic/fusion_test.cpp semantic/object_map_test.cpp
   DEPS pose::semantic opencv_imgproc)
+pose_add_test(pose_methods_test
+  SOURCES methods/sedem_mission_test.cpp
+  DEPS pose::methods nlohmann_json::nlohmann_json)

@@ -12,7 +12,7 @@ namespace pose::cli {
 /// A registered sub-command: call it after parsing when it was chosen.
 using CommandRunner = std::function<int()>;
 
-/// `pose demo`: the main job — scripted inspection mission in factory_a → out/demo/.
+/// `pose demo`: the main job — autonomous sedem mission in factory_a → out/demo/.
 CommandRunner addDemoCommand(CLI::App& app);
 /// `pose room-demo`: engine demo in the built-in room (scans → map → statistics, PLY).
 CommandRunner addRoomDemoCommand(CLI::App& app);
@@ -28,7 +28,8 @@ struct SimArgs {
   double scan_rate_hz = 1.0;  // defaults = sim::MissionOptions'
   int channels = 32;
   int columns = 512;
-  double noise_m = 0.0;
+  double noise_m = 0.02;        // OS-1-class range noise; the seed draws it
+  double start_jitter_m = 0.5;  // the seed also moves the start
   bool no_semantic = false;
   double camera_period_s = 3.0;
 };

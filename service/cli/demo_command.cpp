@@ -1,6 +1,7 @@
 // `pose room-demo`: the engine demo — simulate LiDAR scans along the built-in room's loop,
 // insert them into the occupancy map, print map statistics and throughput, write PLY.
-// `pose demo`: the main job — a scripted inspection mission in factory_a (pose sim).
+// `pose demo`: the main job — an autonomous `sedem` exploration and inspection mission in
+// factory_a (pose sim --method sedem).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -94,9 +95,9 @@ int runDemo(const DemoArgs& args) {
 CommandRunner addDemoCommand(CLI::App& app) {
   auto args = std::make_shared<SimArgs>();
   args->scene = "factory_a";
-  args->tour = sim::builtinScenesDir() + "/tours/factory_a_inspection.yaml";
+  args->method = "sedem";
   args->out_dir = "out/demo";
-  CLI::App* cmd = app.add_subcommand("demo", "Main demo: scripted inspection mission in factory_a");
+  CLI::App* cmd = app.add_subcommand("demo", "Main demo: autonomous sedem exploration mission in factory_a");
   addSimOptions(cmd, args.get());
   return [args] { return runSimWith(*args); };
 }

@@ -1,4 +1,5 @@
 // `pose sim`: run a mission in a built-in or file scene and write its outputs.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -10,6 +11,7 @@
 
 #include "cli/commands.hpp"
 #include "pose/core/error.hpp"
+#include "pose/methods/methods.hpp"
 #include "pose/sim/mission_output.hpp"
 
 namespace pose::cli {
@@ -17,11 +19,13 @@ namespace {
 
 int runSim(const SimArgs& a) {
   sim::SceneSpec spec = std::filesystem::exists(a.scene) ? sim::loadSceneFile(a.scene) : sim::loadBuiltinScene(a.scene);
-  if (a.method != "scripted") {
-    throw InvalidArgument("pose sim: method '" + a.method + "' is not available yet (only 'scripted')");
+  std::unique_ptr<sim::TourSource> source;
+  if (a.method == "scripted") {
+    if (a.tour.empty()) throw InvalidArgument("pose sim: --method scripted needs --tour FILE");
+    source = std::make_unique<sim::ScriptedTour>(sim::loadTourFile(a.tour));
+  } else if (!a.tour.empty()) {
+    throw InvalidArgument("pose sim: --tour is only for --method scripted (got --method " + a.method + ")");
   }
-  if (a.tour.empty()) throw InvalidArgument("pose sim: --method scripted needs --tour FILE");
-  sim::ScriptedTour tour(sim::loadTourFile(a.tour));
   const sim::SpotParams spot = sim::SpotParams::forProfile(spec.profile);
   sim::MissionOptions options;
   options.seed = a.seed;
@@ -31,6 +35,7 @@ int runSim(const SimArgs& a) {
   options.lidar.channels = a.channels;
   options.lidar.columns = a.columns;
   options.lidar.range_noise_std_m = a.noise_m;
+  options.start_jitter_m = a.start_jitter_m;
   options.fusion.detection_range_m = spec.profile == "real" ? 3.5 : 6.0;  // d_max (DESIGN.md §4)
   options.semantic_mapping = !a.no_semantic;
   options.camera_period_s = a.camera_period_s;
@@ -39,6 +44,7 @@ int runSim(const SimArgs& a) {
               spec.size_m.x(), spec.size_m.y(), spec.objects.size(), a.method.c_str(),
               static_cast<unsigned long long>(a.seed));
   const sim::SimWorld world = sim::buildWorld(std::move(spec));
+  if (!source) source = methods::makePlannerTour(a.method, world, spot, a.seed);  // throws for unknown names
   sim::GroundTruthOptions gt_options;
   gt_options.ray_range_m = options.ray_range_m;
   gt_options.sweep_spacing_m = world.spec.profile == "real" ? 1.0 : 2.0;
@@ -66,9 +72,24 @@ int runSim(const SimArgs& a) {
     cv::imwrite((frames / (std::string(name) + "_instance.png")).string(), sensors::colorizeInstances(f.instance));
   };
   const sim::MissionResult r =
-      sim::runMission(world, truth, spot, tour, options, {.progress = progress, .on_observation = observation});
+      sim::runMission(world, truth, spot, *source, options, {.progress = progress, .on_observation = observation});
   if (tty) std::printf("\n");
   sim::writeMissionOutputs(r, world, truth, a.out_dir);
+  if (!r.planner_cycle_ms.empty()) {
+    std::vector<double> ms = r.planner_cycle_ms;
+    std::sort(ms.begin(), ms.end());
+    double sum = 0.0;
+    for (double m : ms) sum += m;
+    std::printf("planner: %zu cycles, mean %.1f ms, p95 %.1f ms, max %.1f ms; %zu drives cut short by collisions\n",
+                ms.size(), sum / static_cast<double>(ms.size()), ms[std::min(ms.size() - 1, ms.size() * 95 / 100)],
+                ms.back(), r.collisions);
+  }
+  if (!r.events.empty()) {
+    std::printf("last planner events (all in events.log):\n");
+    for (size_t k = r.events.size() > 3 ? r.events.size() - 3 : 0; k < r.events.size(); ++k) {
+      std::printf("  %7.1f s  %s\n", r.events[k].first, r.events[k].second.c_str());
+    }
+  }
   std::printf("end: %s at %.0f s; t_eff %.0f s, C_o %.1f %%, C_s %.1f %%, AUC_o %.3f, %.0f m, %d postures\n",
               r.end_reason.c_str(), r.t_end_s, r.t_eff_s, 100 * r.c_o, 100 * r.c_s, r.auc_o_own, r.l_eff_m,
               r.n_post);
@@ -107,7 +128,8 @@ int runSim(const SimArgs& a) {
 
 void addSimOptions(CLI::App* cmd, SimArgs* a) {
   cmd->add_option("--scene", a->scene, "built-in scene name or scene file")->capture_default_str();
-  cmd->add_option("--method", a->method, "tour source (scripted)")->capture_default_str();
+  cmd->add_option("--method", a->method, "tour source: sedem (planner) or scripted (with --tour)")
+      ->capture_default_str();
   cmd->add_option("--tour", a->tour, "tour file for --method scripted");
   cmd->add_option("--seed", a->seed, "random seed")->capture_default_str();
   cmd->add_option("--out", a->out_dir, "output folder")->capture_default_str();
@@ -116,6 +138,8 @@ void addSimOptions(CLI::App* cmd, SimArgs* a) {
   cmd->add_option("--channels", a->channels, "LiDAR channels")->capture_default_str();
   cmd->add_option("--columns", a->columns, "LiDAR columns")->capture_default_str();
   cmd->add_option("--noise", a->noise_m, "LiDAR range noise sigma (m)")->capture_default_str();
+  cmd->add_option("--start-jitter", a->start_jitter_m, "seeded start offset up to this distance (m), random yaw")
+      ->capture_default_str();
   cmd->add_option("--camera-period", a->camera_period_s, "seconds between camera frames while moving")
       ->capture_default_str();
   cmd->add_flag("--no-semantic", a->no_semantic, "no camera-LiDAR fusion: C_o from the occupancy map");

@@ -63,16 +63,20 @@ GainEvaluator::GainEvaluator(const GainOptions& o) : options_(o) {
 
 const std::vector<uint64_t>& GainEvaluator::unknownAt(const map::OccupancyMap& map, const TraversabilityGrid& grid,
                                                       int cell) {
-  auto it = cache_.find(cell);
+  const Vector2i c = grid.cellOfIndex(cell);
+  const int q = std::max(1, options_.lattice_cells);
+  const int key = (c.y() / q) * ((grid.width() + q - 1) / q) + c.x() / q;
+  auto it = cache_.find(key);
   if (it != cache_.end() && (!it->second.changed || now_s_ - it->second.computed_s < options_.refresh_s - 1e-9)) {
     return it->second.keys;
   }
-  const Vector2d p = grid.centerOf(grid.cellOfIndex(cell));
+  const int at = it != cache_.end() ? it->second.cell : cell;
+  const Vector2d p = grid.centerOf(grid.cellOfIndex(at));
   raycast::UnknownCountOptions uo{.max_range_m = options_.range_m, .region_W = std::nullopt, .parallel = false};
   if (!options_.region_W.isEmpty()) uo.region_W = options_.region_W;
   ++evaluations_;
   auto keys = raycast::collectUnknownReached(map, Vector3d(p.x(), p.y(), options_.sensor_height_m), directions_, uo);
-  return cache_.insert_or_assign(cell, Entry{std::move(keys), now_s_}).first.value().keys;
+  return cache_.insert_or_assign(key, Entry{std::move(keys), now_s_, false, at}).first.value().keys;
 }
 
 void GainEvaluator::invalidateAround(const TraversabilityGrid& grid, const Vector2d& a, const Vector2d& b,
@@ -82,7 +86,7 @@ void GainEvaluator::invalidateAround(const TraversabilityGrid& grid, const Vecto
   const Vector2d ab = b - a;
   const double len2 = ab.squaredNorm();
   for (auto it = cache_.begin(); it != cache_.end(); ++it) {
-    const Vector2d p = grid.centerOf(grid.cellOfIndex(it->first));
+    const Vector2d p = grid.centerOf(grid.cellOfIndex(it->second.cell));
     const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
     if ((p - (a + t * ab)).norm() < r) it.value().changed = true;
   }

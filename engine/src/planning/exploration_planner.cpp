@@ -174,24 +174,37 @@ Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::Obje
     }
     for (int i = 1; i < n; ++i) {
       const Viewpoint& a = nodes[static_cast<size_t>(i - 1)];
-      // Straight, clear legs cost their length; a Dijkstra field (stopping once settled)
-      // serves only the targets out of sight.
+      // Straight, clear legs cost their length. Of the targets out of sight, the
+      // exact_neighbours nearest get an early-stopping Dijkstra field; the others (far apart,
+      // rarely adjacent in a good tour) the estimate max(|ab|, |L(robot,b) - L(robot,a)|)
+      // times detour_factor, from the triangle inequality on the robot's field.
       std::vector<double> path(static_cast<size_t>(n), kUnreachable);
-      std::vector<int> hidden;
+      std::vector<std::pair<double, int>> hidden;
       for (int j = 1; j < n; ++j) {
         if (i == j) continue;
         const Viewpoint& b = nodes[static_cast<size_t>(j - 1)];
+        const double d = (b.position_W - a.position_W).norm();
         if (grid_.segmentClear(a.position_W, b.position_W)) {
-          path[static_cast<size_t>(j)] = (b.position_W - a.position_W).norm();
+          path[static_cast<size_t>(j)] = d;
         } else {
-          hidden.push_back(cells[static_cast<size_t>(j - 1)]);
+          hidden.emplace_back(d, j);
         }
       }
-      if (!hidden.empty()) {
-        const DistanceField fi(grid_, a.cell, hidden);
-        for (int j = 1; j < n; ++j) {
-          if (i != j && path[static_cast<size_t>(j)] == kUnreachable) path[static_cast<size_t>(j)] = fi.cost(cells[j - 1]);
+      std::sort(hidden.begin(), hidden.end());
+      const size_t exact = std::min(hidden.size(), static_cast<size_t>(config_.exact_neighbours));
+      if (exact > 0) {
+        std::vector<int> targets;
+        for (size_t k = 0; k < exact; ++k) targets.push_back(cells[static_cast<size_t>(hidden[k].second - 1)]);
+        const DistanceField fi(grid_, a.cell, targets);
+        for (size_t k = 0; k < exact; ++k) {
+          const int j = hidden[k].second;
+          path[static_cast<size_t>(j)] = fi.cost(cells[static_cast<size_t>(j - 1)]);
         }
+      }
+      for (size_t k = exact; k < hidden.size(); ++k) {
+        const int j = hidden[k].second;
+        const double dr = std::abs(field.cost(cells[static_cast<size_t>(j - 1)]) - field.cost(a.cell));
+        path[static_cast<size_t>(j)] = config_.detour_factor * std::max(hidden[k].first, dr);
       }
       for (int j = 1; j < n; ++j) {
         if (i == j) continue;

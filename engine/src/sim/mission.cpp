@@ -7,7 +7,11 @@
 #include <sstream>
 
 #include "pose/core/error.hpp"
+#include "pose/core/random.hpp"
 #include "pose/raycast/scan_inserter.hpp"
+
+#include <tsl/robin_set.h>
+#include <algorithm>
 
 namespace pose::sim {
 namespace {
@@ -36,6 +40,21 @@ void checkFootprint(const SimWorld& world, const SpotParams& spot, const MotionS
   }
 }
 
+/// Shortens a drive to the last collision-free sample before Spot's footprint would first
+/// touch the scene (sampled every 0.25 m). True if it was shortened.
+bool truncateAtCollision(const SimWorld& world, const SpotParams& spot, MotionSegment* seg) {
+  const int n = std::max(1, static_cast<int>(std::ceil(seg->distance_m() / 0.25)));
+  for (int k = 0; k <= n; ++k) {
+    const SpotState s = seg->at(seg->duration_s * k / n);
+    if (!footprintCollides(world.scene, spot, s.x_m, s.y_m, s.yaw_rad)) continue;
+    const double keep = k == 0 ? 0.0 : static_cast<double>(k - 1) / n;
+    seg->to = seg->at(seg->duration_s * keep);
+    seg->duration_s *= keep;
+    return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 double effectiveTerminal(const std::vector<TimeSample>& series, double period_s, double goal, double window_s,
@@ -62,6 +81,26 @@ double areaUnderCoverage(const std::vector<TimeSample>& series, double t_end_s) 
   }
   if (series.back().t_s < t_end_s) area += series.back().c_o * (t_end_s - series.back().t_s);
   return area / t_end_s;
+}
+
+SpotState startState(const SimWorld& world, const SpotParams& spot, const MissionOptions& o) {
+  const auto& starts = world.spec.starts;
+  const PlanarPose& start = starts[static_cast<size_t>((o.seed == 0 ? 0 : o.seed - 1) % starts.size())];
+  SpotState s{start.x_m, start.y_m, start.yaw_rad, 0.0, 0.0};
+  if (o.start_jitter_m <= 0.0) return s;
+  constexpr uint64_t kStream = 0x5741525453ULL;  // "START"
+  for (uint64_t k = 0; k < 16; ++k) {
+    const double r = o.start_jitter_m * std::sqrt(uniformFromCounter(o.seed, kStream, 3 * k));
+    const double a = 2.0 * kPi * uniformFromCounter(o.seed, kStream, 3 * k + 1);
+    SpotState c = s;
+    c.x_m += r * std::cos(a);
+    c.y_m += r * std::sin(a);
+    c.yaw_rad = wrapAngle(2.0 * kPi * uniformFromCounter(o.seed, kStream, 3 * k + 2));
+    const bool on_floor = c.x_m > 0.6 && c.y_m > 0.6 && c.x_m < world.spec.size_m.x() - 0.6 &&
+                          c.y_m < world.spec.size_m.y() - 0.6;
+    if (on_floor && !footprintCollides(world.scene, spot, c.x_m, c.y_m, c.yaw_rad)) return c;
+  }
+  return s;
 }
 
 MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const SpotParams& spot,
@@ -135,14 +174,15 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
     return frame;
   };
 
-  const PlanarPose& start = world.spec.starts.front();
-  SpotState state{start.x_m, start.y_m, start.yaw_rad, 0.0, 0.0};
+  SpotState state = startState(world, spot, o);
   double t = 0.0, dist = 0.0;
   const double scan_dt = 1.0 / o.scan_rate_hz;
   size_t next_scan = 0;    // scan k at k · scan_dt
   size_t next_sample = 0;  // sample k at k · sample_period
   bool stop = false;
 
+  tsl::robin_set<uint64_t, map::PackedBlockHash> touched_since_view;  // blocks changed since the last next()
+  bool capture_only = false;  // the observation in progress is a level capture, not a posture
   auto scanAt = [&](const SpotState& s, double ts, bool observation) {
     auto t0 = Clock::now();
     const sensors::LidarScan scan = lidar.simulate(world.scene, s.lidarPose(spot), o.seed, r.scans);
@@ -154,6 +194,7 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
       t0 = Clock::now();
       coverage.update(*r.map, inserter.lastTouchedBlocks());
       r.coverage_s += since(t0);
+      touched_since_view.insert(inserter.lastTouchedBlocks().begin(), inserter.lastTouchedBlocks().end());
     }
     if (hooks.on_scan) hooks.on_scan(*r.map, s);
     r.path.push_back(s);
@@ -161,7 +202,7 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
     r.points += scan.points_W.size();
     if (camera && (observation || (semantic && ts >= next_camera_t - 1e-9))) {
       const sensors::CameraFrame frame = cameraFrame(s, scan, ts);
-      if (observation && hooks.on_observation) hooks.on_observation(frame, r.n_post - 1);
+      if (observation && hooks.on_observation && !capture_only) hooks.on_observation(frame, r.n_post - 1);
     }
   };
   auto sample = [&](double ts, double dist_now) {
@@ -206,26 +247,49 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
   };
 
   size_t step_no = 0;
+  bool blocked = false;
+  const bool stop_at_collisions = source.reportsCollisions();
   while (!stop) {
-    const MissionView view{t, state, r.map.get(), coverage.objectCoverage(), coverage.sceneCoverage()};
+    MissionView view{t, state, r.map.get(), r.objects.get(), {}, blocked, coverage.objectCoverage(),
+                     coverage.sceneCoverage()};
+    view.touched_blocks.assign(touched_since_view.begin(), touched_since_view.end());
+    std::sort(view.touched_blocks.begin(), view.touched_blocks.end());
+    touched_since_view.clear();
+    blocked = false;
     const std::optional<TourStep> step = source.next(view);
     if (!step) {
-      // Tour over: take the last sample at the current time and end.
-      if (static_cast<double>(next_sample) * o.sample_period_s <= t + 1e-12) {
+      // Tour over. A settling source past the coverage goal stands still (a zero-length
+      // drive) for one plateau window so that the termination rule decides; otherwise take
+      // the last sample now and end.
+      if (source.settlesAtEnd() && coverage.sceneCoverage() > o.coverage_goal) {
+        run(MotionSegment{MotionSegment::Kind::kDrive, state, state, o.plateau_window_s + o.sample_period_s});
+      } else if (static_cast<double>(next_sample) * o.sample_period_s <= t + 1e-12) {
         run(MotionSegment{MotionSegment::Kind::kHold, state, state, 0.0});
       }
-      if (!stop) r.end_reason = "tour_end";
+      if (!stop) r.end_reason = source.endReason();
       break;
     }
     ++step_no;
     std::vector<MotionSegment> segs;
     switch (step->kind) {
       case TourStep::Kind::kMove: segs = kin.driveTo(state, step->x_m, step->y_m); break;
+      case TourStep::Kind::kMoveBack: segs = kin.driveTo(state, step->x_m, step->y_m, true); break;
       case TourStep::Kind::kTurn: segs = kin.turnTo(state, step->yaw_rad); break;
       case TourStep::Kind::kObserve: segs = kin.observe(state, step->pitch_rad, step->roll_rad, step->hold_s); break;
+      case TourStep::Kind::kCapture:
+        capture_only = true;
+        scanAt(state, t, true);
+        capture_only = false;
+        continue;
     }
-    for (const MotionSegment& seg : segs) {
-      if (seg.kind == MotionSegment::Kind::kDrive) checkFootprint(world, spot, seg, step_no);
+    for (MotionSegment& seg : segs) {
+      if (seg.kind != MotionSegment::Kind::kDrive) continue;
+      if (!stop_at_collisions) {
+        checkFootprint(world, spot, seg, step_no);
+      } else if (truncateAtCollision(world, spot, &seg)) {
+        blocked = true;
+        ++r.collisions;
+      }
     }
     for (const MotionSegment& seg : segs) {
       if (stop) break;
@@ -236,6 +300,8 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
       run(seg);
     }
   }
+  r.events = source.events();
+  r.planner_cycle_ms = source.cycleTimesMs();
   r.t_end_s = t;
   // Metrics up to the effective terminal.
   bool finished = false;

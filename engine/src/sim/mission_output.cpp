@@ -4,7 +4,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include "pose/core/error.hpp"
 #include "pose/map/map_export.hpp"
@@ -66,6 +69,19 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
                   {"frames", r.frames},
                   {"scans", r.scans},
                   {"points", r.points}};
+  if (!r.planner_cycle_ms.empty()) {
+    std::vector<double> ms = r.planner_cycle_ms;
+    std::sort(ms.begin(), ms.end());
+    double sum = 0.0;
+    for (double m : ms) sum += m;
+    // p95: nearest-rank.
+    const size_t k95 = static_cast<size_t>(std::ceil(0.95 * static_cast<double>(ms.size()))) - 1;
+    j["compute"]["planner"] = {{"cycles", ms.size()},
+                               {"mean_ms", sum / static_cast<double>(ms.size())},
+                               {"p95_ms", ms[k95]},
+                               {"max_ms", ms.back()}};
+  }
+  j["collisions"] = r.collisions;
   nlohmann::ordered_json series = nlohmann::ordered_json::array();
   for (const TimeSample& s : r.timeseries) {
     series.push_back({{"t", s.t_s}, {"c_o", s.c_o}, {"c_s", s.c_s}, {"dist_m", s.dist_m}, {"n_post", s.n_post}});
@@ -130,6 +146,13 @@ void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const Gr
     semantic::writeObjectClouds(*r.objects, dir / "objects");
   }
   map::writeVoxelsPly(*r.map, map::VoxelState::kOccupied, dir / "occupied_voxels.ply");
+  if (!r.events.empty()) {
+    std::ostringstream log;
+    log.setf(std::ios::fixed);
+    log.precision(1);
+    for (const auto& [t, text] : r.events) log << t << " s  " << text << '\n';
+    writeText(dir / "events.log", log.str());
+  }
 }
 
 }  // namespace pose::sim

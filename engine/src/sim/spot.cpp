@@ -66,11 +66,12 @@ std::vector<MotionSegment> SpotKinematics::turnTo(const SpotState& from, double 
   return {{MotionSegment::Kind::kTurn, from, to, std::abs(delta) / params_.turn_rate_radps}};
 }
 
-std::vector<MotionSegment> SpotKinematics::driveTo(const SpotState& from, double x_m, double y_m) const {
+std::vector<MotionSegment> SpotKinematics::driveTo(const SpotState& from, double x_m, double y_m,
+                                                   bool reverse) const {
   const double dx = x_m - from.x_m, dy = y_m - from.y_m;
   const double length = std::hypot(dx, dy);
   if (length < 1e-9) return {};
-  std::vector<MotionSegment> out = turnTo(from, std::atan2(dy, dx));
+  std::vector<MotionSegment> out = turnTo(from, std::atan2(dy, dx) + (reverse ? kPi : 0.0));
   SpotState start = out.empty() ? from : out.back().to;
   SpotState end = start;
   end.x_m = x_m;

@@ -39,11 +39,15 @@ struct GainOptions {
   /// A cached gain near a new scan is recomputed only once it is this old: gains change
   /// slowly, and recomputing every cell within ρ_max every cycle dominated the cycle time.
   double refresh_s = 3.0;
+  /// Gains are cached per square of this many grid cells (3: 0.6 m), evaluated at the first
+  /// cell asked for in it: frontier samples move a little every cycle, and g(n) hardly
+  /// changes over 0.6 m.
+  int lattice_cells = 3;
   double range_m = 8.0;           ///< ρ_max
   AlignedBox3d region_W;          ///< only unknown voxels inside count (the exploration volume)
 };
 
-/// g(n) with a per-cell cache. Entries near where the robot scanned are dropped with
+/// g(n) with a cache per lattice square. Entries near where the robot scanned are dropped with
 /// invalidateAround(); everything else stays valid (the map changes only within ρ_max of a
 /// scan).
 class GainEvaluator {
@@ -71,6 +75,7 @@ class GainEvaluator {
     std::vector<uint64_t> keys;
     double computed_s;
     bool changed = false;  ///< the map changed near it since computed_s
+    int cell = -1;         ///< where it was evaluated
   };
   tsl::robin_map<int, Entry> cache_;
   size_t evaluations_ = 0;
@@ -81,7 +86,7 @@ struct ExplorationOptions {
   double gamma = 0.5;               ///< γ of eq. (9): discount of earlier path nodes
   double node_spacing_m = 3.0;      ///< intermediate gain nodes along the path
   double speed_mps = 1.2;           ///< u
-  int max_clusters = 8;             ///< nearest (by path cost) clusters sampled
+  int max_clusters = 6;             ///< nearest (by path cost) clusters sampled
   int samples_per_cluster = 4;
   double min_gain = 40.0;           ///< candidates reaching fewer unknown voxels are dropped
   double min_new_fraction = 0.3;    ///< "sufficient additional coverage"

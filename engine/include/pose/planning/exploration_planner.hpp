@@ -45,6 +45,10 @@ struct PlannerConfig {
   /// later cycle (keeps the cost matrix, one Dijkstra field per node, within budget).
   int max_semantic_viewpoints = 16;
   int64_t tsp_iterations = 200;          ///< fixed budget: cycles are deterministic
+  /// Tour costs between viewpoints out of each other's sight: exact (Dijkstra) for this many
+  /// nearest per viewpoint, estimated (see plan()) for the rest.
+  int exact_neighbours = 6;
+  double detour_factor = 1.2;
   uint64_t seed = 1;
 };
 

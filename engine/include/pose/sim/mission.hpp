@@ -5,8 +5,11 @@
 ///
 /// Termination (contract): scene coverage C_s > 90 % and grown by < 0.1 points over the
 /// last 30 s, or the 1200 s limit; effective terminal t_eff = start of that last 30 s window
-/// (finished), else the limit. A scripted tour that runs out first ends the mission there
-/// (finished = false, t_eff = that time). All reported metrics use data up to t_eff.
+/// (finished), else the limit. A tour source that runs out first ends the mission there
+/// (finished = false, t_eff = that time) — unless the source settlesAtEnd() (planners) and
+/// C_s is already past the goal: then the robot stands still for one window and the rule
+/// decides. All reported metrics use data
+/// up to t_eff.
 #include <functional>
 #include <memory>
 #include <string>
@@ -40,6 +43,10 @@ struct MissionOptions {
   /// docs/benchmarks.md).
   sensors::LidarOptions lidar{.channels = 32, .columns = 512};
   uint64_t seed = 1;
+  /// Start pose: the scene's start (seed − 1) mod (number of starts), moved by up to this
+  /// distance in a seed-chosen direction and turned by a seed-chosen yaw — when Spot's
+  /// footprint is free there (else the next of 16 draws, else the start itself). 0: exact.
+  double start_jitter_m = 0.0;
   /// Panorama resolution; 0 × 0 disables the camera (and semantic mapping).
   int panorama_width = 1024, panorama_height = 512;
   /// Camera frames are rendered at every posture observation and, with semantic mapping,
@@ -66,7 +73,9 @@ struct MissionResult {
   std::string scene, method;
   uint64_t seed = 0;
   bool finished = false;   ///< the termination rule fired
-  std::string end_reason;  ///< "coverage", "time_limit" or "tour_end"
+  /// "coverage", "time_limit", or the source's endReason() ("tour_end" for scripted tours;
+  /// "exploration_complete" / "stuck" for planners)
+  std::string end_reason;
   double t_end_s = 0.0;    ///< simulated time when the loop stopped
   double t_eff_s = 0.0, l_eff_m = 0.0, c_o = 0.0, c_s = 0.0, auc_o_own = 0.0;
   int n_post = 0;
@@ -76,6 +85,9 @@ struct MissionResult {
   std::vector<ExecutedPosture> postures;
   std::vector<double> target_coverage; ///< per target when the loop stopped (truth.targets order)
   // Compute figures (wall clock; not part of the determinism contract).
+  std::vector<std::pair<double, std::string>> events;  ///< the source's log (events.log)
+  std::vector<double> planner_cycle_ms;                ///< wall clock per planning cycle
+  size_t collisions = 0;                               ///< drives cut short (planners only)
   double wall_s = 0.0, lidar_s = 0.0, insert_s = 0.0, coverage_s = 0.0, camera_s = 0.0, semantic_s = 0.0;
   size_t scans = 0, points = 0;
   std::unique_ptr<map::OccupancyMap> map;
@@ -101,6 +113,9 @@ struct MissionHooks {
   ObservationFn on_observation = {};
   ObjectsFn on_objects = {};
 };
+
+/// The start pose of a mission with these options (see start_jitter_m).
+SpotState startState(const SimWorld& world, const SpotParams& spot, const MissionOptions& options);
 
 MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const SpotParams& spot,
                          TourSource& source, const MissionOptions& options, const MissionHooks& hooks = {});

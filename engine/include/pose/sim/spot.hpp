@@ -62,8 +62,9 @@ class SpotKinematics {
   explicit SpotKinematics(const SpotParams& params);
   const SpotParams& params() const { return params_; }
 
-  /// Turn in place to face (x, y), then drive there. Nothing for a zero-length leg.
-  std::vector<MotionSegment> driveTo(const SpotState& from, double x_m, double y_m) const;
+  /// Turn in place to face (x, y), then drive there; with `reverse`, turn to face away and
+  /// walk backwards. Nothing for a zero-length leg.
+  std::vector<MotionSegment> driveTo(const SpotState& from, double x_m, double y_m, bool reverse = false) const;
   /// Turn in place to yaw ψ.
   std::vector<MotionSegment> turnTo(const SpotState& from, double yaw_rad) const;
   /// Posture observation: tilt to (θ, φ), hold, return level. Throws InvalidArgument if the

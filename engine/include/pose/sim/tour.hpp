@@ -9,7 +9,9 @@
 ///     - observe: {pitch_deg: -30, roll_deg: 0, hold_s: 1}   # tilt, hold, return level
 #include <memory>
 #include <optional>
+#include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pose/sim/spot.hpp"
@@ -17,13 +19,18 @@
 namespace pose::map {
 class OccupancyMap;
 }
+namespace pose::semantic {
+class ObjectMap;
+}
 
 namespace pose::sim {
 
 struct TourStep {
-  enum class Kind { kMove, kTurn, kObserve };
+  /// kMoveBack walks backwards to (x, y) (recovery); kCapture takes a level observation —
+  /// one scan and one camera frame where the robot stands, no posture (not in N_post).
+  enum class Kind { kMove, kTurn, kObserve, kMoveBack, kCapture };
   Kind kind = Kind::kMove;
-  double x_m = 0.0, y_m = 0.0;  ///< kMove target
+  double x_m = 0.0, y_m = 0.0;  ///< kMove / kMoveBack target
   double yaw_rad = 0.0;         ///< kTurn heading
   double pitch_rad = 0.0, roll_rad = 0.0, hold_s = 1.0;  ///< kObserve posture
 };
@@ -33,6 +40,12 @@ struct MissionView {
   double t_s = 0.0;
   SpotState state;
   const map::OccupancyMap* map = nullptr;
+  const semantic::ObjectMap* objects = nullptr;  ///< null without semantic mapping
+  /// Map blocks (packed indices) that scans changed since the previous next() call.
+  std::vector<uint64_t> touched_blocks;
+  /// The previous step was cut short because Spot's footprint would have hit the scene
+  /// (only for sources that reportsCollisions()).
+  bool blocked = false;
   double object_coverage = 0.0, scene_coverage = 0.0;
 };
 
@@ -43,6 +56,19 @@ class TourSource {
   virtual std::optional<TourStep> next(const MissionView& view) = 0;
   /// Method name recorded in metrics.json (DESIGN.md §7 names for planners).
   virtual std::string method() const = 0;
+  /// True: a drive into the scene stops where the footprint would first touch it and the
+  /// next view says blocked. False (scripted tours): such a step is an error.
+  virtual bool reportsCollisions() const { return false; }
+  /// True: when next() returns nothing past the coverage goal, the robot stands still for
+  /// one plateau window so that the termination rule decides (planners: "nothing left" is
+  /// the robot stopping, not the end of the experiment). False: the mission ends there.
+  virtual bool settlesAtEnd() const { return false; }
+  /// Why next() returned nothing (metrics.json end_reason).
+  virtual std::string endReason() const { return "tour_end"; }
+  /// Time-stamped decisions worth a line in the mission log (events.log).
+  virtual std::vector<std::pair<double, std::string>> events() const { return {}; }
+  /// Wall-clock time of each planning cycle, ms (metrics.json compute.planner).
+  virtual std::vector<double> cycleTimesMs() const { return {}; }
 };
 
 /// Replays a fixed list of steps.

@@ -1,0 +1,162 @@
+// The `sedem` planner driving simulated missions end to end: coverage, sector visits,
+// determinism, and the ends of missions that cannot go on.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "pose/core/error.hpp"
+#include "pose/methods/methods.hpp"
+#include "pose/sim/mission_output.hpp"
+
+namespace pose::methods {
+namespace {
+
+using sim::MissionResult;
+
+/// A 12 × 12 m hall with one target machine in the middle (the simulator tests' world).
+sim::SimWorld oneTargetWorld(const std::string& start = "{x: 2, y: 6}") {
+  return sim::buildWorld(sim::parseScene(
+      "name: one_target\nsize: [12, 12]\nheight: 5\nstarts: [" + start + "]\n"
+      "objects:\n"
+      "  - name: tower\n    id: 1\n    class: machine\n    target: true\n    pose: {x: 6, y: 6}\n"
+      "    parts:\n      - {name: base, box: [2, 1, 1], at: [0, 0, 0.5]}\n"
+      "      - {name: column, box: [0.5, 0.5, 3.5], at: [0.5, 0, 1.75]}\n",
+      "one_target.yaml", "."));
+}
+
+struct SedemRun {
+  MissionResult result;
+  std::unique_ptr<PlannerTour> tour;
+  std::vector<Vector3d> target_centroids;  ///< of each target's S_o*
+};
+
+SedemRun runSedem(const sim::SimWorld& world, uint64_t seed = 1, double time_limit_s = 1200.0) {
+  const sim::SpotParams spot = sim::SpotParams::forProfile(world.spec.profile);
+  sim::GroundTruthOptions gt;
+  gt.ray_range_m = world.spec.profile == "real" ? 3.5 : 8.0;
+  const sim::GroundTruth truth = sim::buildGroundTruth(world, spot, gt);
+  sim::MissionOptions o;
+  o.seed = seed;
+  o.time_limit_s = time_limit_s;
+  SedemRun run;
+  run.tour = makePlannerTour("sedem", world, spot, seed);
+  run.result = sim::runMission(world, truth, spot, *run.tour, o);
+  for (const sim::TargetTruth& t : truth.targets) {
+    Vector3d c = Vector3d::Zero();
+    for (const sim::SurfaceVoxel& v : t.voxels) c += (v.key.cast<double>().array() + 0.5).matrix() * truth.resolution_m;
+    run.target_centroids.push_back(c / static_cast<double>(std::max<size_t>(1, t.voxels.size())));
+  }
+  return run;
+}
+
+}  // namespace
+
+TEST(SedemMission, OneTargetHallIsExploredAndEverySectorVisited) {
+  const sim::SimWorld world = oneTargetWorld();
+  const SedemRun run = runSedem(world);
+  const MissionResult& r = run.result;
+  EXPECT_EQ(r.method, "sedem");
+  EXPECT_GE(r.c_s, 0.90);
+  EXPECT_LT(r.t_end_s, 1200.0);
+  EXPECT_EQ(r.n_post, 0);  // planar: level captures only
+  // Every sector that still had a candidate at the last plan was visited.
+  const planning::Executor& ex = run.tour->executor();
+  EXPECT_GE(ex.visitedSemanticViewpoints(), 4u);
+  for (const auto& c : ex.planner().lastCandidates()) {
+    EXPECT_TRUE(ex.planner().sectors().retired(c.object_id, c.sector))
+        << "object " << c.object_id << " sector " << c.sector;
+  }
+  ASSERT_FALSE(r.planner_cycle_ms.empty());
+  EXPECT_FALSE(r.events.empty());
+}
+
+TEST(SedemMission, SameSeedSameMission) {
+  const sim::SimWorld world = oneTargetWorld();
+  const sim::SpotParams spot;
+  const sim::GroundTruth truth = sim::buildGroundTruth(world, spot, {});
+  auto metrics = [&](uint64_t seed) {
+    auto tour = makePlannerTour("sedem", world, spot, seed);
+    sim::MissionOptions o;
+    o.seed = seed;
+    o.time_limit_s = 120;
+    o.lidar.range_noise_std_m = 0.02;
+    nlohmann::json j = nlohmann::json::parse(sim::metricsJson(sim::runMission(world, truth, spot, *tour, o), truth));
+    j.erase("compute");
+    return j.dump();
+  };
+  EXPECT_EQ(metrics(3), metrics(3));
+}
+
+TEST(SedemMission, StartInsideAnObstacleEndsStuckWithAReason) {
+  const sim::SimWorld world = oneTargetWorld("{x: 6, y: 6}");  // inside the machine's base
+  const SedemRun run = runSedem(world, 1, 300.0);
+  EXPECT_EQ(run.result.end_reason, "stuck");
+  EXPECT_FALSE(run.result.finished);
+  ASSERT_FALSE(run.result.events.empty());
+  EXPECT_NE(run.result.events.back().second.find("stuck"), std::string::npos) << run.result.events.back().second;
+  EXPECT_GT(run.result.collisions, 0u);
+}
+
+TEST(SedemMission, NoReachableFrontierEndsTheMission) {
+  // The robot stands in a closed 3 × 3 m pen with 1.2 m walls inside a larger hall: it sees
+  // over them (so the hall stays mostly unknown) but cannot leave.
+  const sim::SimWorld world = sim::buildWorld(sim::parseScene(
+      "name: pen\nsize: [20, 20]\nheight: 4\nstarts: [{x: 10, y: 10}]\n"
+      "objects:\n"
+      "  - {name: n, id: 1, class: wall, box: [3.4, 0.2, 1.2], pose: {x: 10, y: 11.6}}\n"
+      "  - {name: s, id: 2, class: wall, box: [3.4, 0.2, 1.2], pose: {x: 10, y: 8.4}}\n"
+      "  - {name: e, id: 3, class: wall, box: [0.2, 3.0, 1.2], pose: {x: 11.6, y: 10}}\n"
+      "  - {name: w, id: 4, class: wall, box: [0.2, 3.0, 1.2], pose: {x: 8.4, y: 10}}\n",
+      "pen.yaml", "."));
+  const SedemRun run = runSedem(world, 1, 300.0);
+  EXPECT_EQ(run.result.end_reason, "exploration_complete");
+  EXPECT_LT(run.result.t_end_s, 300.0);
+  EXPECT_FALSE(run.result.finished);
+  EXPECT_LT(run.result.c_s, 0.9);
+}
+
+TEST(Methods, UnknownMethodIsRefusedNamingTheAvailableOnes) {
+  const sim::SimWorld world = oneTargetWorld();
+  try {
+    (void)makePlannerTour("teleport", world, sim::SpotParams{}, 1);
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("sedem"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("teleport"), std::string::npos) << e.what();
+  }
+}
+
+// The integration check: sedem in factory_a finishes by the termination rule with
+// C_s >= 0.90 before 1200 s (about a minute of wall time).
+TEST(SedemMission, FactoryAFinishesWithSceneCoverage) {
+  const sim::SimWorld world = sim::buildWorld(sim::loadBuiltinScene("factory_a"));
+  const SedemRun run = runSedem(world, 1);
+  const MissionResult& r = run.result;
+  EXPECT_TRUE(r.finished) << r.end_reason;
+  EXPECT_GE(r.c_s, 0.90);
+  EXPECT_LT(r.t_eff_s, 1200.0);
+  EXPECT_GT(r.c_o, 0.5);
+  // Every target's reachable sectors were visited: its object model (the largest one of its
+  // class near its centroid) has a retired sector for each sector it had a candidate in, and
+  // no sector with a candidate was left open at the last plan.
+  const planning::Executor& ex = run.tour->executor();
+  for (const auto& c : ex.planner().lastCandidates()) {
+    EXPECT_TRUE(ex.planner().sectors().retired(c.object_id, c.sector)) << "object " << c.object_id << " sector "
+                                                                       << c.sector;
+  }
+  ASSERT_NE(r.objects, nullptr);
+  ASSERT_EQ(run.target_centroids.size(), 5u);
+  for (const Vector3d& t : run.target_centroids) {
+    const semantic::ObjectModel* best = nullptr;
+    for (const auto& o : r.objects->objects()) {
+      if ((o->centroid() - t).head<2>().norm() > 1.5) continue;
+      if (!best || o->voxelCount() > best->voxelCount()) best = o.get();
+    }
+    ASSERT_NE(best, nullptr) << "no object model at target " << t.transpose();
+    int retired = 0;
+    for (int s = 0; s < 8; ++s) retired += ex.planner().sectors().retired(best->id(), s);
+    EXPECT_GE(retired, 6) << "target at " << t.transpose();
+  }
+}
+
+}  // namespace pose::methods
