@@ -66,11 +66,18 @@ bool Executor::replan(const ExecutorInput& in, const std::string& why) {
   waypoints_.clear();
   if (last_plan_.empty()) return false;
   target_ = last_plan_.tour.front();
-  const bool same = previous && ((previous->kind == Viewpoint::Kind::kSemantic &&
-                                  target_->kind == Viewpoint::Kind::kSemantic &&
-                                  previous->object_id == target_->object_id && previous->sector == target_->sector) ||
-                                 (previous->kind == target_->kind &&
-                                  (previous->position_W - target_->position_W).norm() < 1.0));
+  // Commitment: a periodic re-plan keeps the current target while the tour still holds it
+  // (two near-equal tours would otherwise swap the first target every cycle and the robot
+  // would oscillate between them).
+  if (previous && why == "period") {
+    for (const Viewpoint& v : last_plan_.tour) {
+      if (sameViewpoint(v, *previous)) {
+        target_ = v;
+        break;
+      }
+    }
+  }
+  const bool same = previous && sameViewpoint(*previous, *target_);
   if (!same) {
     blocks_on_target_ = 0;
     log(in.t_s, "plan (" + why + "): next " + describe(*target_) + ", tour of " +

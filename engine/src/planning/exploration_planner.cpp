@@ -33,13 +33,13 @@ GainOptions withRegion(GainOptions g, const AlignedBox3d& b, const RobotModel& r
   return g;
 }
 
+}  // namespace
+
 bool sameViewpoint(const Viewpoint& a, const Viewpoint& b) {
   if (a.kind != b.kind) return false;
   if (a.kind == Viewpoint::Kind::kSemantic) return a.object_id == b.object_id && a.sector == b.sector;
   return (a.position_W - b.position_W).norm() < 1.0;
 }
-
-}  // namespace
 
 double travelTime(const Vector2d& a, bool has_a_yaw, double a_yaw, const Viewpoint& b, double path_m,
                   const RobotModel& robot) {

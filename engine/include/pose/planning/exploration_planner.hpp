@@ -121,6 +121,10 @@ class ExplorationPlanner {
   std::vector<Vector2d> excluded_positions_;
 };
 
+/// The same viewpoint across cycles: a semantic one by (object, sector), an exploration one
+/// within 1 m.
+bool sameViewpoint(const Viewpoint& a, const Viewpoint& b);
+
 /// Travel-time cost of going from viewpoint a (heading `a_yaw`, or any heading when
 /// !has_a_yaw) to b over a path of cost `path_m`: path_m/u + the turn at departure towards
 /// b and, when b has a yaw, the turn at arrival into it, over ω.
