@@ -1,0 +1,285 @@
+#include "pose/planning/posture.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "pose/core/error.hpp"
+#include "pose/core/rotation.hpp"
+#include "pose/raycast/ray_walker.hpp"
+
+namespace pose::planning {
+namespace {
+
+double wrap(double a) {
+  a = std::remainder(a, 2.0 * kPi);
+  return a < -kPi ? a + 2.0 * kPi : (a >= kPi ? a - 2.0 * kPi : a);
+}
+
+void validate(const PostureGridOptions& o) {
+  if (o.pitches_rad.empty() || o.rolls_rad.empty()) throw InvalidArgument("PostureGridOptions: empty posture grid");
+  requireArgument(o.azimuth_step_rad > 0, "PostureGridOptions", "azimuth_step_rad", o.azimuth_step_rad, "must be > 0");
+  requireArgument(o.elevation_step_rad > 0, "PostureGridOptions", "elevation_step_rad", o.elevation_step_rad,
+                  "must be > 0");
+  requireArgument(o.range_m > 0, "PostureGridOptions", "range_m", o.range_m, "must be > 0");
+  requireArgument(o.half_fov_rad > 0 && o.half_fov_rad < kPi / 2, "PostureGridOptions", "half_fov_rad",
+                  o.half_fov_rad, "must lie in (0, pi/2)");
+}
+
+/// Slab test: parameter range of origin + t·dir inside box, clipped to [0, t_max].
+bool clip(const Vector3d& o, const Vector3d& d, const AlignedBox3d& b, double t_max, double* t0, double* t1) {
+  double lo = 0.0, hi = t_max;
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(d[i]) < 1e-12) {
+      if (o[i] < b.min()[i] || o[i] > b.max()[i]) return false;
+      continue;
+    }
+    double a = (b.min()[i] - o[i]) / d[i], c = (b.max()[i] - o[i]) / d[i];
+    if (a > c) std::swap(a, c);
+    lo = std::max(lo, a);
+    hi = std::min(hi, c);
+    if (lo > hi) return false;
+  }
+  *t0 = lo;
+  *t1 = hi;
+  return true;
+}
+
+/// The inflated box as a dense voxel index space.
+struct BoxIndex {
+  map::VoxelKey lo, hi;
+  int nx = 0, ny = 0, nz = 0;
+  AlignedBox3d box_W;
+  bool valid = false;
+  BoxIndex(const map::OccupancyMap& map, const AlignedBox3d& box) : box_W(box) {
+    valid = map.keyRangeOfBox(box, &lo, &hi);
+    if (!valid) return;
+    nx = hi.x() - lo.x() + 1;
+    ny = hi.y() - lo.y() + 1;
+    nz = hi.z() - lo.z() + 1;
+  }
+  size_t size() const { return static_cast<size_t>(nx) * ny * nz; }
+  bool contains(const map::VoxelKey& k) const {
+    return (k.array() >= lo.array()).all() && (k.array() <= hi.array()).all();
+  }
+  uint32_t index(const map::VoxelKey& k) const {
+    return static_cast<uint32_t>(((k.z() - lo.z()) * ny + (k.y() - lo.y())) * nx + (k.x() - lo.x()));
+  }
+};
+
+/// The world direction lattice restricted to an angular window around the box.
+struct Lattice {
+  std::vector<Vector3d> dirs;
+};
+
+double maxTilt(const PostureGridOptions& o) {
+  double m = 0.0;
+  for (double p : o.pitches_rad)
+    for (double r : o.rolls_rad) m = std::max(m, std::acos(std::clamp(std::cos(p) * std::cos(r), -1.0, 1.0)));
+  return m;
+}
+
+/// Lattice directions (az = k·step, el = j·step) that can reach the box from `origin`.
+std::vector<Vector3d> latticeTowards(const Vector3d& origin, const AlignedBox3d& box, const PostureGridOptions& o) {
+  const double el_max = std::min(kPi / 2, o.half_fov_rad + maxTilt(o));
+  const int j_max = static_cast<int>(std::floor(el_max / o.elevation_step_rad + 1e-9));
+  const int n_az = static_cast<int>(std::lround(2.0 * kPi / o.azimuth_step_rad));
+  // Azimuth window from the corners, when the sensor is outside the box's footprint.
+  int k_lo = 0, k_hi = n_az - 1;
+  const bool inside_xy = origin.x() >= box.min().x() && origin.x() <= box.max().x() &&
+                         origin.y() >= box.min().y() && origin.y() <= box.max().y();
+  if (!inside_xy) {
+    const Vector3d c = box.center() - origin;
+    const double a0 = std::atan2(c.y(), c.x());
+    double lo = 0.0, hi = 0.0;
+    for (int i = 0; i < 4; ++i) {
+      const double x = (i & 1) ? box.max().x() : box.min().x(), y = (i & 2) ? box.max().y() : box.min().y();
+      const double da = wrap(std::atan2(y - origin.y(), x - origin.x()) - a0);
+      lo = std::min(lo, da);
+      hi = std::max(hi, da);
+    }
+    k_lo = static_cast<int>(std::floor((a0 + lo) / o.azimuth_step_rad)) - 1;
+    k_hi = static_cast<int>(std::ceil((a0 + hi) / o.azimuth_step_rad)) + 1;
+  }
+  std::vector<Vector3d> out;
+  for (int k = k_lo; k <= k_hi; ++k) {
+    const double az = k * o.azimuth_step_rad;
+    const double ca = std::cos(az), sa = std::sin(az);
+    for (int j = -j_max; j <= j_max; ++j) {
+      const double el = j * o.elevation_step_rad;
+      const Vector3d d(std::cos(el) * ca, std::cos(el) * sa, std::sin(el));
+      double t0, t1;
+      if (clip(origin, d, box, o.range_m, &t0, &t1)) out.push_back(d);
+    }
+  }
+  return out;
+}
+
+/// Walks one ray from the origin to where it leaves the box (or ρ_max); appends the box
+/// indices of the unknown voxels it reaches; stops at the first occupied voxel.
+void castIntoBox(const map::OccupancyMap& map, map::OccupancyMap::ConstAccessor& acc, const Vector3d& origin,
+                 const Vector3d& d, const BoxIndex& box, double range, std::vector<uint32_t>* out) {
+  double t0, t1;
+  if (!clip(origin, d, box.box_W, range, &t0, &t1)) return;
+  raycast::RayWalker walker(origin, origin + d * t1, 1.0 / map.resolution());
+  map::VoxelKey key;
+  while (walker.step(&key)) {
+    const map::VoxelState s = acc.state(key);
+    if (s == map::VoxelState::kOccupied) return;
+    if (s == map::VoxelState::kUnknown && box.contains(key)) out->push_back(box.index(key));
+  }
+}
+
+std::vector<Vector3d> bandAxes(const PostureQuery& q, const PostureGridOptions& o) {
+  std::vector<Vector3d> axes;
+  for (double p : o.pitches_rad)
+    for (double r : o.rolls_rad) axes.push_back(rotationYawPitchRoll(q.yaw_rad, p, r) * Vector3d::UnitZ());
+  return axes;
+}
+
+void finish(PostureGains* g, const PostureGridOptions& o) {
+  const size_t nr = o.rolls_rad.size();
+  g->best = 0;
+  for (size_t i = 0; i < g->gains.size(); ++i) {
+    if (g->gains[i] > g->gains[static_cast<size_t>(g->best)]) g->best = static_cast<int>(i);
+    const double p = o.pitches_rad[i / nr], r = o.rolls_rad[i % nr];
+    if (p == 0.0 && r == 0.0) g->level_gain = g->gains[i];
+  }
+  const size_t b = static_cast<size_t>(g->best);
+  g->adopt = g->gains[b] > g->level_gain;
+  if (g->adopt) {
+    g->pitch_rad = o.pitches_rad[b / nr];
+    g->roll_rad = o.rolls_rad[b % nr];
+  }
+}
+
+AlignedBox3d inflated(const AlignedBox3d& b, double m) {
+  return AlignedBox3d(b.min() - Vector3d::Constant(m), b.max() + Vector3d::Constant(m));
+}
+
+}  // namespace
+
+std::vector<PostureGains> evaluatePostureGrid(const map::OccupancyMap& map, std::span<const PostureQuery> queries,
+                                              const PostureGridOptions& o) {
+  validate(o);
+  const double sin_fov = std::sin(o.half_fov_rad);
+  std::vector<PostureGains> out;
+  map::OccupancyMap::ConstAccessor acc(map);
+  std::vector<uint32_t> voxels;  // all rays' box voxels, concatenated
+  std::vector<uint32_t> offsets;
+  std::vector<uint16_t> stamp;
+  for (const PostureQuery& q : queries) {
+    if (q.object_box_W.isEmpty()) throw InvalidArgument("evaluatePostureGrid: empty object box");
+    const BoxIndex box(map, inflated(q.object_box_W, o.box_inflation_m));
+    PostureGains g;
+    g.gains.assign(o.pitches_rad.size() * o.rolls_rad.size(), 0);
+    if (box.valid) {
+      // Cast each direction once.
+      const std::vector<Vector3d> dirs = latticeTowards(q.sensor_W, box.box_W, o);
+      voxels.clear();
+      offsets.assign(1, 0);
+      for (const Vector3d& d : dirs) {
+        castIntoBox(map, acc, q.sensor_W, d, box, o.range_m, &voxels);
+        offsets.push_back(static_cast<uint32_t>(voxels.size()));
+      }
+      g.rays_cast = dirs.size();
+      // Each posture counts the union over the directions inside its band.
+      stamp.assign(box.size(), 0);
+      const std::vector<Vector3d> axes = bandAxes(q, o);
+      for (size_t p = 0; p < axes.size(); ++p) {
+        const auto tag = static_cast<uint16_t>(p + 1);
+        size_t count = 0;
+        for (size_t r = 0; r < dirs.size(); ++r) {
+          if (std::abs(dirs[r].dot(axes[p])) > sin_fov) continue;
+          for (uint32_t k = offsets[r]; k < offsets[r + 1]; ++k) {
+            uint16_t& s = stamp[voxels[k]];
+            if (s != tag) {
+              s = tag;
+              ++count;
+            }
+          }
+        }
+        g.gains[p] = count;
+      }
+    }
+    finish(&g, o);
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
+PostureGains evaluatePostureGridReference(const map::OccupancyMap& map, const PostureQuery& q,
+                                          const PostureGridOptions& o) {
+  validate(o);
+  const double sin_fov = std::sin(o.half_fov_rad);
+  const BoxIndex box(map, inflated(q.object_box_W, o.box_inflation_m));
+  PostureGains g;
+  g.gains.assign(o.pitches_rad.size() * o.rolls_rad.size(), 0);
+  if (box.valid) {
+    map::OccupancyMap::ConstAccessor acc(map);
+    const std::vector<Vector3d> dirs = latticeTowards(q.sensor_W, box.box_W, o);
+    const std::vector<Vector3d> axes = bandAxes(q, o);
+    std::vector<uint8_t> seen(box.size());
+    std::vector<uint32_t> ray;
+    for (size_t p = 0; p < axes.size(); ++p) {
+      std::fill(seen.begin(), seen.end(), 0);
+      size_t count = 0;
+      for (const Vector3d& d : dirs) {
+        if (std::abs(d.dot(axes[p])) > sin_fov) continue;
+        ray.clear();
+        castIntoBox(map, acc, q.sensor_W, d, box, o.range_m, &ray);
+        ++g.rays_cast;
+        for (uint32_t k : ray) count += seen[k] == 0 ? (seen[k] = 1, 1) : 0;
+      }
+      g.gains[p] = count;
+    }
+  }
+  finish(&g, o);
+  return g;
+}
+
+void postureForHeading(const Vector3d& n, double yaw, double* pitch, double* roll) {
+  // m(ψ) = Rz(−ψ) n*; eq. (6).
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const Vector3d m(c * n.x() + s * n.y(), -s * n.x() + c * n.y(), n.z());
+  *roll = -std::asin(std::clamp(m.y(), -1.0, 1.0));
+  *pitch = std::atan2(m.x(), m.z());
+}
+
+AimAlignedPosture aimAlignedPosture(double yaw_vp, double pitch, double roll, double yaw0, double step,
+                                    double pitch_max, double roll_max) {
+  requireArgument(step > 0, "aimAlignedPosture", "yaw_step_rad", step, "must be > 0");
+  requireArgument(std::abs(pitch) <= pitch_max + 1e-12, "aimAlignedPosture", "pitch_rad", pitch,
+                  "must lie within the pitch limit");
+  requireArgument(std::abs(roll) <= roll_max + 1e-12, "aimAlignedPosture", "roll_rad", roll,
+                  "must lie within the roll limit");
+  const Vector3d n = rotationYawPitchRoll(yaw_vp, pitch, roll) * Vector3d::UnitZ();  // eq. (5)
+  const double beta0 = wrap(yaw_vp - yaw0);
+  auto tryDelta = [&](double delta, AimAlignedPosture* out) {
+    double th, ph;
+    postureForHeading(n, yaw0 + delta, &th, &ph);
+    if (std::abs(th) > pitch_max + 1e-12 || std::abs(ph) > roll_max + 1e-12) return false;
+    *out = {wrap(yaw0 + delta), th, ph, delta, false};
+    return true;
+  };
+  // Eq. (7)-(8): increasing |Δψ| from zero, both directions (towards β0 first), β0 at its place.
+  const double toward = beta0 >= 0 ? 1.0 : -1.0;
+  const auto k_max = static_cast<int>(std::floor(std::abs(beta0) / step + 1e-12));
+  AimAlignedPosture out;
+  for (int k = 0; k <= k_max; ++k) {
+    if (k > 0 && std::abs(beta0) < k * step - 1e-12) break;
+    if (tryDelta(toward * k * step, &out)) return out;
+    if (k > 0 && tryDelta(-toward * k * step, &out)) return out;
+    // β0 lies between k·step and (k+1)·step: its turn comes before the next multiple.
+    if (std::abs(beta0) < (k + 1) * step - 1e-12 && std::abs(beta0) > k * step + 1e-12 && tryDelta(beta0, &out)) {
+      out.fallback = true;
+      return out;
+    }
+  }
+  // The target-facing turn β0 reproduces θ*, φ* by construction (reached here only when β0
+  // is a multiple of δψ that rounding pushed past the limits).
+  out = {wrap(yaw_vp), pitch, roll, beta0, true};
+  return out;
+}
+
+}  // namespace pose::planning
