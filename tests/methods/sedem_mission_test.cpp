@@ -30,7 +30,13 @@ struct SedemRun {
   std::vector<Vector3d> target_centroids;  ///< of each target's S_o*
 };
 
+SedemRun runMethod(const std::string& method, const sim::SimWorld& world, uint64_t seed = 1,
+                   double time_limit_s = 1200.0);
 SedemRun runSedem(const sim::SimWorld& world, uint64_t seed = 1, double time_limit_s = 1200.0) {
+  return runMethod("sedem", world, seed, time_limit_s);
+}
+
+SedemRun runMethod(const std::string& method, const sim::SimWorld& world, uint64_t seed, double time_limit_s) {
   const sim::SpotParams spot = sim::SpotParams::forProfile(world.spec.profile);
   sim::GroundTruthOptions gt;
   gt.ray_range_m = world.spec.profile == "real" ? 3.5 : 8.0;
@@ -39,7 +45,7 @@ SedemRun runSedem(const sim::SimWorld& world, uint64_t seed = 1, double time_lim
   o.seed = seed;
   o.time_limit_s = time_limit_s;
   SedemRun run;
-  run.tour = makePlannerTour("sedem", world, spot, seed);
+  run.tour = makePlannerTour(method, world, spot, seed);
   run.result = sim::runMission(world, truth, spot, *run.tour, o);
   for (const sim::TargetTruth& t : truth.targets) {
     Vector3d c = Vector3d::Zero();
@@ -113,6 +119,23 @@ TEST(SedemMission, NoReachableFrontierEndsTheMission) {
   EXPECT_LT(run.result.t_end_s, 300.0);
   EXPECT_FALSE(run.result.finished);
   EXPECT_LT(run.result.c_s, 0.9);
+}
+
+TEST(PostureMethods, TiltedObservationsCoverMoreOfATallTarget) {
+  // The hall's target has a 3.5 m column: its top lies above the level band at 3-5 m.
+  const sim::SimWorld world = oneTargetWorld();
+  const SedemRun level = runSedem(world);
+  for (const std::string method : {"pose-wo-vp", "sedem-5dof", "pose-wo-aa"}) {
+    const SedemRun tilted = runMethod(method, world);
+    EXPECT_EQ(tilted.result.method, method);
+    EXPECT_GT(tilted.result.n_post, 0) << method;
+    EXPECT_EQ(tilted.result.postures.size(), tilted.tour->executor().postures()) << method;  // every one executed
+    EXPECT_GT(tilted.result.c_o, level.result.c_o + 0.03) << method;
+  }
+  // Methods that need VLM pruning say how they run without it.
+  const SedemRun pose = runMethod("pose", world, 1, 60.0);
+  ASSERT_FALSE(pose.result.events.empty());
+  EXPECT_NE(pose.result.events.front().second.find("pose-wo-vp"), std::string::npos);
 }
 
 TEST(Methods, UnknownMethodIsRefusedNamingTheAvailableOnes) {

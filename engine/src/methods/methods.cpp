@@ -6,7 +6,9 @@
 
 namespace pose::methods {
 
-std::vector<std::string> plannerMethods() { return {"sedem"}; }
+std::vector<std::string> plannerMethods() {
+  return {"sedem", "sedem-5dof", "pose-wo-vp", "pose-wo-aa", "pose-wo-ps", "pose"};
+}
 
 planning::PlannerConfig plannerConfig(const std::string& method, const sim::SimWorld& world, uint64_t seed) {
   const std::vector<std::string> known = plannerMethods();
@@ -31,8 +33,26 @@ planning::PlannerConfig plannerConfig(const std::string& method, const sim::SimW
     c.semantic.standoffs_m = {1.2, 1.8, 2.4};
     c.semantic.ray_range_m = 3.5;
     c.gain.range_m = 3.5;
+    c.posture.range_m = 3.5;
+  }
+  // The posture stage (POSE Sec. IV-B (c), IV-D). VLM pruning does not exist yet, so the
+  // methods that differ from these only by it run without it (see methodNote()).
+  if (method == "sedem-5dof") {
+    c.posture_mode = planning::PostureMode::kFacing;  // highest gain, box not inflated, face then tilt
+    c.posture.box_inflation_m = 0.0;
+  } else if (method == "pose-wo-aa") {
+    c.posture_mode = planning::PostureMode::kFacing;
+  } else if (method == "pose-wo-vp" || method == "pose") {
+    c.posture_mode = planning::PostureMode::kAimAligned;
   }
   return c;
+}
+
+std::string methodNote(const std::string& method) {
+  if (method == "pose") return "pose runs as pose-wo-vp: VLM pruning is not implemented yet";
+  if (method == "pose-wo-ps") return "pose-wo-ps runs as sedem: VLM pruning is not implemented yet";
+  if (method == "pose-wo-aa") return "pose-wo-aa runs without VLM pruning (not implemented yet)";
+  return "";
 }
 
 planning::RobotModel robotModel(const sim::SpotParams& spot) {
@@ -44,6 +64,9 @@ planning::RobotModel robotModel(const sim::SpotParams& spot) {
   r.lidar_height_m = spot.body_height_m + spot.lidar_offset_B.z();
   r.camera_height_m = spot.body_height_m + spot.camera_offset_B.z();
   r.camera_forward_m = spot.camera_offset_B.x();
+  r.pitch_max_rad = spot.pitch_max_rad;
+  r.roll_max_rad = spot.roll_max_rad;
+  r.posture_hold_s = spot.posture_hold_s;
   return r;
 }
 
@@ -68,6 +91,12 @@ std::optional<sim::TourStep> PlannerTour::next(const sim::MissionView& view) {
     case planning::RobotCommand::Kind::kMoveBack: step.kind = sim::TourStep::Kind::kMoveBack; break;
     case planning::RobotCommand::Kind::kTurn: step.kind = sim::TourStep::Kind::kTurn; break;
     case planning::RobotCommand::Kind::kCapture: step.kind = sim::TourStep::Kind::kCapture; break;
+    case planning::RobotCommand::Kind::kObserve:
+      step.kind = sim::TourStep::Kind::kObserve;
+      step.pitch_rad = cmd->pitch_rad;
+      step.roll_rad = cmd->roll_rad;
+      step.hold_s = cmd->hold_s;
+      break;
   }
   step.x_m = cmd->x_m;
   step.y_m = cmd->y_m;
@@ -81,6 +110,7 @@ std::string PlannerTour::endReason() const {
 
 std::vector<std::pair<double, std::string>> PlannerTour::events() const {
   std::vector<std::pair<double, std::string>> out;
+  if (!methodNote(method_).empty()) out.emplace_back(0.0, methodNote(method_));
   for (const planning::ExecutorEvent& e : executor_.events()) out.emplace_back(e.t_s, e.text);
   return out;
 }

@@ -57,6 +57,7 @@ std::optional<RobotCommand> Executor::finish(const ExecutorInput& in, const std:
 }
 
 bool Executor::replan(const ExecutorInput& in, const std::string& why) {
+  pending_.reset();
   last_plan_ = planner_.plan(*in.map, in.objects, in.position_W, in.yaw_rad, in.t_s);
   cycle_ms_.push_back(last_plan_.stats.ms);
   last_plan_t_ = in.t_s;
@@ -95,12 +96,68 @@ std::optional<RobotCommand> Executor::recover(const ExecutorInput& in) {
   while (!history_.empty() && (history_.back() - in.position_W).norm() < options_.backup_m) history_.pop_back();
   state_ = State::kRecover;
   target_.reset();
+  pending_.reset();
   waypoints_.clear();
   if (history_.empty()) return std::nullopt;
   const Vector2d back = history_.back();
   history_.pop_back();
   log(in.t_s, "recover: backing up to " + at(back.x(), back.y()));
   return RobotCommand{RobotCommand::Kind::kMoveBack, back.x(), back.y(), 0.0};
+}
+
+std::optional<RobotCommand> Executor::observeSemantic(const ExecutorInput& in) {
+  const PlannerConfig& cfg = planner_.config();
+  const RobotModel& robot = planner_.robot();
+  if (!pending_) {
+    // Choose the observation once, on arrival, from the map as it is now.
+    PendingObservation p{target_->yaw_rad, 0.0, 0.0, false};
+    const semantic::ObjectModel* object = in.objects ? in.objects->find(target_->object_id) : nullptr;
+    if (cfg.posture_mode != PostureMode::kLevel && object != nullptr) {
+      const PostureQuery q{Vector3d(in.position_W.x(), in.position_W.y(), robot.lidar_height_m), target_->yaw_rad,
+                           object->box()};
+      const PostureGains g = evaluatePostureGrid(*in.map, {&q, 1}, cfg.posture)[0];
+      if (g.adopt) {
+        p.tilted = true;
+        p.pitch_rad = g.pitch_rad;
+        p.roll_rad = g.roll_rad;
+        std::string how = "facing the object";
+        if (cfg.posture_mode == PostureMode::kAimAligned) {
+          const AimAlignedPosture a = aimAlignedPosture(target_->yaw_rad, g.pitch_rad, g.roll_rad, in.yaw_rad,
+                                                        cfg.yaw_step_rad, robot.pitch_max_rad, robot.roll_max_rad);
+          p = {a.yaw_rad, a.pitch_rad, a.roll_rad, true};
+          how = "aim-aligned, turn " + std::to_string(static_cast<int>(std::lround(a.delta_yaw_rad * kRadToDeg))) +
+                " deg" + (a.fallback ? " (target-facing fallback)" : "");
+        }
+        log(in.t_s, "posture at " + describe(*target_) + ": G* " + std::to_string(g.gains[static_cast<size_t>(g.best)]) +
+                        " > G0 " + std::to_string(g.level_gain) + ", pitch " +
+                        std::to_string(static_cast<int>(std::lround(p.pitch_rad * kRadToDeg))) + " roll " +
+                        std::to_string(static_cast<int>(std::lround(p.roll_rad * kRadToDeg))) + " deg, " + how);
+      } else if (cfg.posture_mode == PostureMode::kAimAligned) {
+        p.yaw_rad = in.yaw_rad;  // a level band is the same at every heading: no turn
+      }
+    }
+    pending_ = p;
+  }
+  if (std::abs(wrap(pending_->yaw_rad - in.yaw_rad)) > options_.yaw_tolerance_rad) {
+    state_ = State::kAlign;
+    return RobotCommand{RobotCommand::Kind::kTurn, 0.0, 0.0, pending_->yaw_rad};
+  }
+  const PendingObservation p = *pending_;
+  pending_.reset();
+  planner_.sectors().retire(target_->object_id, target_->sector);
+  ++visited_semantic_;
+  log(in.t_s, "observed from " + describe(*target_));
+  target_.reset();
+  state_ = State::kPlan;
+  if (p.tilted) {
+    ++postures_;
+    RobotCommand c{RobotCommand::Kind::kObserve, in.position_W.x(), in.position_W.y(), in.yaw_rad};
+    c.pitch_rad = p.pitch_rad;
+    c.roll_rad = p.roll_rad;
+    c.hold_s = robot.posture_hold_s;
+    return c;
+  }
+  return RobotCommand{RobotCommand::Kind::kCapture, in.position_W.x(), in.position_W.y(), in.yaw_rad};
 }
 
 std::optional<RobotCommand> Executor::next(const ExecutorInput& in) {
@@ -152,18 +209,7 @@ std::optional<RobotCommand> Executor::next(const ExecutorInput& in) {
 
   // Arrival.
   if (target_ && (in.position_W - target_->position_W).norm() <= options_.arrive_tolerance_m) {
-    if (target_->kind == Viewpoint::Kind::kSemantic) {
-      if (std::abs(wrap(target_->yaw_rad - in.yaw_rad)) > options_.yaw_tolerance_rad) {
-        state_ = State::kAlign;
-        return RobotCommand{RobotCommand::Kind::kTurn, 0.0, 0.0, target_->yaw_rad};
-      }
-      planner_.sectors().retire(target_->object_id, target_->sector);
-      ++visited_semantic_;
-      log(in.t_s, "observed from " + describe(*target_));
-      target_.reset();
-      state_ = State::kPlan;
-      return RobotCommand{RobotCommand::Kind::kCapture, in.position_W.x(), in.position_W.y(), in.yaw_rad};
-    }
+    if (target_->kind == Viewpoint::Kind::kSemantic) return observeSemantic(in);
     // Visited: later tours skip it even if some gain is left (unknown space it cannot see
     // would otherwise keep it first in the tour while the robot stands on it).
     planner_.exclude(*target_);

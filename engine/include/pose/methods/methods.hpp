@@ -2,9 +2,12 @@
 /// The methods of the paper's experiment as named configurations of one planner (DESIGN.md
 /// §7), and the adapter that lets the planner's executor drive a simulated mission.
 ///
-/// Available now: `sedem` (the planar baseline: exploration + best-per-sector semantic
-/// viewpoints, level body). The posture-aware and VLM methods plug into the same planner
-/// in later work; asking for one of them is an error that says so.
+/// Available: `sedem` (planar baseline: exploration + best-per-sector semantic viewpoints,
+/// level body); `sedem-5dof` (same candidates, the highest-gain posture over the uninflated
+/// box, executed facing the object); `pose-wo-vp` (postures over the box inflated by δ_b,
+/// aim-aligned execution); `pose-wo-aa` (the same postures, executed facing the object).
+/// VLM pruning does not exist yet: `pose` runs as `pose-wo-vp` and `pose-wo-ps` as `sedem`,
+/// and their events.log says so (methodNote).
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -23,6 +26,9 @@ std::vector<std::string> plannerMethods();
 /// scene's parameter profile (DESIGN.md §4). Throws InvalidArgument for an unknown method,
 /// naming the available ones.
 planning::PlannerConfig plannerConfig(const std::string& method, const sim::SimWorld& world, uint64_t seed);
+
+/// How `method` deviates from the paper's definition for now ("" when it does not).
+std::string methodNote(const std::string& method);
 
 /// What the planner needs to know about Spot.
 planning::RobotModel robotModel(const sim::SpotParams& spot);

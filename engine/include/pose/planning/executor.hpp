@@ -32,9 +32,11 @@ struct RobotCommand {
     kMoveBack,  ///< walk backwards to (x, y), keeping the body facing away from it
     kTurn,      ///< turn in place to yaw
     kCapture,   ///< level observation: one scan and one camera frame, no posture
+    kObserve,   ///< tilt to (pitch, roll), hold, return level: a posture (counts in N_post)
   };
   Kind kind = Kind::kMove;
   double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;
+  double pitch_rad = 0.0, roll_rad = 0.0, hold_s = 0.0;  ///< kObserve
 };
 
 struct ExecutorOptions {
@@ -84,13 +86,21 @@ class Executor {
   ExplorationPlanner& planner() { return planner_; }
   const ExplorationPlanner& planner() const { return planner_; }
   size_t visitedSemanticViewpoints() const { return visited_semantic_; }
+  size_t postures() const { return postures_; }
 
  private:
   bool replan(const ExecutorInput& in, const std::string& why);
   std::optional<RobotCommand> finish(const ExecutorInput& in, const std::string& reason, const std::string& text);
   void log(double t_s, const std::string& text);
   std::optional<RobotCommand> recover(const ExecutorInput& in);
+  std::optional<RobotCommand> observeSemantic(const ExecutorInput& in);
 
+  /// The observation chosen on arrival at a semantic viewpoint: heading, then posture.
+  struct PendingObservation {
+    double yaw_rad = 0.0, pitch_rad = 0.0, roll_rad = 0.0;
+    bool tilted = false;
+  };
+  std::optional<PendingObservation> pending_;
   ExplorationPlanner planner_;
   ExecutorOptions options_;
   State state_ = State::kPlan;
@@ -113,6 +123,7 @@ class Executor {
   int blocked_streak_ = 0;
   Vector2d streak_start_ = Vector2d::Zero();
   size_t visited_semantic_ = 0;
+  size_t postures_ = 0;
 };
 
 const char* toString(Executor::State s);

@@ -16,6 +16,7 @@
 #include "pose/map/occupancy_map.hpp"
 #include "pose/planning/exploration.hpp"
 #include "pose/planning/path_search.hpp"
+#include "pose/planning/posture.hpp"
 #include "pose/planning/semantic_viewpoints.hpp"
 #include "pose/planning/traversability.hpp"
 #include "pose/semantic/object_map.hpp"
@@ -30,6 +31,16 @@ struct RobotModel {
   double lidar_height_m = 0.70;
   double camera_height_m = 0.80;
   double camera_forward_m = 0.15;
+  double pitch_max_rad = 30.0 * kDegToRad;  ///< θ_max
+  double roll_max_rad = 20.0 * kDegToRad;   ///< φ_max
+  double posture_hold_s = 1.0;              ///< dwell per posture observation
+};
+
+/// How a semantic viewpoint is observed (DESIGN.md §7 methods differ here).
+enum class PostureMode : uint8_t {
+  kLevel,       ///< face the object, level capture (sedem, pose-wo-ps)
+  kFacing,      ///< face the object, then tilt to (θ*, φ*) (sedem-5dof, pose-wo-aa)
+  kAimAligned,  ///< the smallest turn reproducing the band axis, eqs. (5)–(8) (pose)
 };
 
 struct PlannerConfig {
@@ -40,6 +51,9 @@ struct PlannerConfig {
   ExplorationOptions exploration;
   SemanticViewpointOptions semantic;
   std::vector<uint16_t> target_classes;  ///< classes whose objects are inspected
+  PostureMode posture_mode = PostureMode::kLevel;
+  PostureGridOptions posture;            ///< Θ, Φ, δ_b, ρ_max of eq. (4)
+  double yaw_step_rad = 5.0 * kDegToRad; ///< δψ of eq. (7) (not given in the paper)
   int min_frontier_cells = 5;
   /// Nearest (by path cost) semantic viewpoints that go into one tour; the rest wait for a
   /// later cycle (keeps the cost matrix, one Dijkstra field per node, within budget).
