@@ -5,7 +5,7 @@
 set -euo pipefail
 method="$1"; scenes="$2"; seeds="$3"; out="$4"
 root="$(cd "$(dirname "$0")/../.." && pwd)"
-pose="$root/build/bin/pose"
+pose="${POSE:-$root/build/bin/pose}"   # POSE=path runs another binary
 mkdir -p "$out"
 jobs=()
 for scene in $scenes; do
