@@ -61,7 +61,7 @@ pose_add_module(planning
           src/planning/tsp/tsplib.cpp
           src/planning/traversability.cpp src/planning/path_search.cpp src/planning/exploration.cpp
           src/planning/semantic_viewpoints.cpp src/planning/exploration_planner.cpp
-          src/planning/executor.cpp src/planning/posture.cpp
+          src/planning/executor.cpp src/planning/posture.cpp src/planning/candidate_table.cpp
   PUBLIC_DEPS pose::core pose::map pose::raycast pose::semantic
   PRIVATE_DEPS opencv_core opencv_imgproc)
 

@@ -7,6 +7,7 @@
 
 #include "pose/core/error.hpp"
 #include "pose/core/rotation.hpp"
+#include "pose/planning/candidate_table.hpp"
 #include "pose/planning/posture.hpp"
 
 namespace pose::planning {
@@ -141,6 +142,53 @@ TEST(AimAligned, ReproducesTheBandAxisWithTheSmallestTurn) {
 TEST(AimAligned, PosturesBeyondTheLimitsAreRefused) {
   EXPECT_THROW(aimAlignedPosture(0, 40 * kDegToRad, 0, 0, 0.1, 30 * kDegToRad, 20 * kDegToRad), InvalidArgument);
   EXPECT_THROW(aimAlignedPosture(0, 0, 0, 0, 0.0, 30 * kDegToRad, 20 * kDegToRad), InvalidArgument);
+}
+
+TEST(CandidateTable, ReachHeightsTiltedScoresAndSectorStates) {
+  // A 3.7 m column at (5, 5) whose west face is mapped; one candidate 4 m west of it.
+  map::OccupancyMap m({.resolution_m = kRes});
+  const AlignedBox3d col(Vector3d(4.5, 4.5, 0.3), Vector3d(5.5, 5.5, 4.0));
+  map::VoxelKey lo, hi;
+  ASSERT_TRUE(m.keyRangeOfBox(AlignedBox3d(Vector3d(0, 0, 0), Vector3d(10, 10, 5)), &lo, &hi));
+  for (int z = lo.z(); z <= hi.z(); ++z)
+    for (int y = lo.y(); y <= hi.y(); ++y)
+      for (int x = lo.x(); x <= hi.x(); ++x) {
+        const bool occ = col.contains(m.centerOf({x, y, z}));
+        for (int k = 0; k < (occ ? 4 : 1); ++k) m.update({x, y, z}, occ);
+      }
+  semantic::ObjectModel model(1, 1, kRes, 8);
+  sensors::Detection d;
+  d.class_id = 1;
+  d.mask_pixels = 100;
+  for (double z = 0.35; z < 4.0; z += 0.1)
+    for (double y = 4.55; y < 5.5; y += 0.1) d.points_W.emplace_back(4.55f, static_cast<float>(y), static_cast<float>(z));
+  model.integrate(d, cv::Mat(), Isometry3d::Identity(), 0.0);
+  SemanticViewpointOptions view;
+  SemanticCandidate v;
+  v.object_id = 1;
+  v.sector = 4;
+  v.standoff_m = 4.0;
+  v.position_W = Vector2d(1.0, 5.0);
+  v.yaw_rad = 0.0;
+  v.score_px2 = visibilityScore(m, model, Vector3d(1.15, 5.0, view.camera_height_m), view);
+  const PostureGridOptions grid;
+  PostureGains level, nose_up;
+  nose_up.adopt = true;
+  nose_up.pitch_rad = -30 * kDegToRad;
+  SectorBook book;
+  book.retire(1, 4);
+  const auto rows = candidateTable(m, model, {v, v}, {level, nose_up}, book, grid, view, 0.7);
+  ASSERT_EQ(rows.size(), 2u);
+  const CandidateRow& r = rows[0];
+  EXPECT_FALSE(r.sector_open);
+  ASSERT_EQ(r.reach_height_m.size(), grid.pitches_rad.size());
+  for (size_t k = 1; k < r.reach_height_m.size(); ++k) EXPECT_GE(r.reach_height_m[k - 1], r.reach_height_m[k]);
+  EXPECT_NEAR(r.reach_height_m.front(), model.box().max().z(), 1e-9);  // -30°: clipped at the top
+  EXPECT_NEAR(r.reach_height_m[2], 0.7 + 3.5 * std::tan(22.5 * kDegToRad), 0.11);  // level
+  EXPECT_GT(v.score_px2, 0.0);
+  EXPECT_LT(r.tilted_score_px2, v.score_px2);  // the level band misses the column's top
+  EXPECT_GT(rows[1].tilted_score_px2, r.tilted_score_px2);  // nose up sees more of it
+  EXPECT_DOUBLE_EQ(rows[1].pitch_rad, -30 * kDegToRad);
 }
 
 }  // namespace pose::planning

@@ -31,8 +31,9 @@ double visibilityScore(const map::OccupancyMap& map, const semantic::ObjectModel
 }
 
 double visibilityScore(const map::OccupancyMap& map, const std::vector<map::VoxelKey>& voxels, const Vector3d& cam,
-                       const SemanticViewpointOptions& o) {
+                       const SemanticViewpointOptions& o, const Vector3d* band_axis, double half_fov) {
   if (voxels.empty()) return 0.0;
+  const double sin_fov = std::sin(half_fov);
   const size_t stride = std::max<size_t>(1, (voxels.size() + o.max_voxels_scored - 1) / o.max_voxels_scored);
   const double px_per_rad = o.panorama_width_px / (2.0 * kPi);
   const double res = map.resolution();
@@ -44,6 +45,7 @@ double visibilityScore(const map::OccupancyMap& map, const std::vector<map::Voxe
     const Vector3d d = p - cam;
     const double r = d.norm();
     if (r < res || r > o.ray_range_m) continue;
+    if (band_axis != nullptr && std::abs(d.dot(*band_axis)) > sin_fov * r) continue;  // outside the band
     const raycast::RayCastResult hit = raycast::castRay(map, cam, d, r + 0.5 * res);
     if (hit.outcome == raycast::RayCastResult::Outcome::kOccupied &&
         (hit.key - voxels[k]).cwiseAbs().maxCoeff() > 1) {

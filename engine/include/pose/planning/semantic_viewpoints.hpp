@@ -57,9 +57,12 @@ std::vector<SemanticCandidate> sectorCandidates(uint32_t object_id, const Vector
 /// S(v) for a camera at `camera_W` looking at the object's voxels (see file comment).
 double visibilityScore(const map::OccupancyMap& map, const semantic::ObjectModel& object, const Vector3d& camera_W,
                        const SemanticViewpointOptions& options);
-/// The same for an already extracted voxel list (object.voxels(), sorted).
+/// The same for an already extracted voxel list (object.voxels(), sorted). With a band axis
+/// n (unit, world frame), only voxels whose direction d from the camera has
+/// |asin(d · n)| <= half_fov count: S(v) within a tilted LiDAR band.
 double visibilityScore(const map::OccupancyMap& map, const std::vector<map::VoxelKey>& voxels,
-                       const Vector3d& camera_W, const SemanticViewpointOptions& options);
+                       const Vector3d& camera_W, const SemanticViewpointOptions& options,
+                       const Vector3d* band_axis_W = nullptr, double half_fov_rad = 0.0);
 
 /// Which sectors are retired (visited).
 class SectorBook {

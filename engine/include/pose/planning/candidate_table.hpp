@@ -1,0 +1,39 @@
+#pragma once
+/// The semantic candidate table (POSE Sec. IV-C, the session figure (c)): what a VLM
+/// session is told about each candidate of one object.
+#include <cstdint>
+#include <vector>
+
+#include "pose/planning/posture.hpp"
+#include "pose/planning/semantic_viewpoints.hpp"
+
+namespace pose::planning {
+
+/// One row of the candidate table a VLM session reads (POSE Sec. IV-C, the session figure):
+/// where the candidate is, how high each pitch's band reaches at the object, its visibility
+/// scores, and whether its sector is still open.
+struct CandidateRow {
+  uint32_t object_id = 0;
+  int sector = 0;
+  double standoff_m = 0.0;
+  /// Per pitch of Θ (PostureGridOptions order): the height (m) where the band's upper edge
+  /// meets the vertical through the object centroid, R(ψ, θ, 0), clipped to the object's
+  /// box (a nose-up pitch, θ < 0, reaches higher).
+  std::vector<double> reach_height_m;
+  double score_px2 = 0.0;         ///< S(v), the planar visibility score
+  double tilted_score_px2 = 0.0;  ///< S(v) over the voxels inside the band of the adopted posture
+  double pitch_rad = 0.0, roll_rad = 0.0;  ///< the adopted posture (level if none)
+  bool sector_open = true;
+};
+
+/// Rows for one object's candidates; `postures` (parallel to `candidates`, or empty: all
+/// level) gives each candidate's adopted posture; the tilted score is S(v) over the voxels
+/// inside that posture's LiDAR band (visibilityScore with a band).
+std::vector<CandidateRow> candidateTable(const map::OccupancyMap& map, const semantic::ObjectModel& object,
+                                         const std::vector<SemanticCandidate>& candidates,
+                                         const std::vector<PostureGains>& postures, const SectorBook& book,
+                                         const PostureGridOptions& grid, const SemanticViewpointOptions& view,
+                                         double sensor_height_m);
+
+
+}  // namespace pose::planning

@@ -1,0 +1,47 @@
+#include "pose/planning/candidate_table.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "pose/core/rotation.hpp"
+
+namespace pose::planning {
+
+std::vector<CandidateRow> candidateTable(const map::OccupancyMap& map, const semantic::ObjectModel& object,
+                                         const std::vector<SemanticCandidate>& candidates,
+                                         const std::vector<PostureGains>& postures, const SectorBook& book,
+                                         const PostureGridOptions& grid, const SemanticViewpointOptions& view,
+                                         double sensor_height_m) {
+  const std::vector<map::VoxelKey> voxels = object.voxels();
+  const Vector3d c = object.centroid();
+  const AlignedBox3d box = object.box();
+  std::vector<CandidateRow> rows;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const SemanticCandidate& v = candidates[i];
+    CandidateRow row;
+    row.object_id = v.object_id;
+    row.sector = v.sector;
+    row.standoff_m = v.standoff_m;
+    row.score_px2 = v.score_px2;
+    row.sector_open = !book.retired(v.object_id, v.sector);
+    // The band's upper edge in the vertical plane towards the object: elevation half_fov − θ
+    // (the body faces the object; θ < 0 raises the front).
+    const double r = (c.head<2>() - v.position_W).norm();
+    for (double pitch : grid.pitches_rad) {
+      const double el = std::min(grid.half_fov_rad - pitch, 89.0 * kDegToRad);
+      row.reach_height_m.push_back(std::clamp(sensor_height_m + r * std::tan(el), box.min().z(), box.max().z()));
+    }
+    if (i < postures.size() && postures[i].adopt) {
+      row.pitch_rad = postures[i].pitch_rad;
+      row.roll_rad = postures[i].roll_rad;
+    }
+    const Vector3d cam(v.position_W.x() + view.camera_forward_m * std::cos(v.yaw_rad),
+                       v.position_W.y() + view.camera_forward_m * std::sin(v.yaw_rad), view.camera_height_m);
+    const Vector3d n = rotationYawPitchRoll(v.yaw_rad, row.pitch_rad, row.roll_rad) * Vector3d::UnitZ();
+    row.tilted_score_px2 = visibilityScore(map, voxels, cam, view, &n, grid.half_fov_rad);
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+}  // namespace pose::planning
