@@ -1,5 +1,4 @@
 // `pose sim`: run a mission in a built-in or file scene and write its outputs.
-#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -76,13 +75,9 @@ int runSim(const SimArgs& a) {
   if (tty) std::printf("\n");
   sim::writeMissionOutputs(r, world, truth, a.out_dir);
   if (!r.planner_cycle_ms.empty()) {
-    std::vector<double> ms = r.planner_cycle_ms;
-    std::sort(ms.begin(), ms.end());
-    double sum = 0.0;
-    for (double m : ms) sum += m;
+    const sim::CycleTimeStats c = sim::cycleTimeStats(r.planner_cycle_ms);
     std::printf("planner: %zu cycles, mean %.1f ms, p95 %.1f ms, max %.1f ms; %zu drives cut short by collisions\n",
-                ms.size(), sum / static_cast<double>(ms.size()), ms[std::min(ms.size() - 1, ms.size() * 95 / 100)],
-                ms.back(), r.collisions);
+                c.cycles, c.mean_ms, c.p95_ms, c.max_ms, r.collisions);
   }
   if (!r.events.empty()) {
     std::printf("last planner events (all in events.log):\n");

@@ -30,6 +30,13 @@ void fill(map::OccupancyMap* m, const AlignedBox3d& box, bool occupied) {
       }
 }
 
+/// Every allocated block of the map, packed, as a scan that touched them all reports them.
+std::vector<uint64_t> allBlocks(const map::OccupancyMap& m) {
+  std::vector<uint64_t> all;
+  for (const auto& b : m.sortedBlockIndices()) all.push_back(map::packBlock(b));
+  return all;
+}
+
 TraversabilityGrid gridOver(double sx, double sy) {
   TraversabilityOptions o;
   o.bounds_W = Eigen::AlignedBox2d(Vector2d(0, 0), Vector2d(sx, sy));
@@ -222,8 +229,7 @@ TEST(Executor, EndsWhenNothingIsLeftToExplore) {
   in.map = &m;
   in.position_W = {2, 2};
   ASSERT_TRUE(ex.next(in).has_value());  // the initial observation
-  std::vector<uint64_t> all;
-  for (const auto& b : m.sortedBlockIndices()) all.push_back(map::packBlock(b));
+  const std::vector<uint64_t> all = allBlocks(m);
   in.touched_blocks = all;
   EXPECT_FALSE(ex.next(in).has_value());
   EXPECT_EQ(ex.endReason(), "exploration_complete");
@@ -242,8 +248,7 @@ TEST(Executor, RepeatedBlocksEndAsStuckNotAHang) {
   ExecutorInput in;
   in.map = &m;
   in.position_W = {3, 3};
-  std::vector<uint64_t> all;
-  for (const auto& b : m.sortedBlockIndices()) all.push_back(map::packBlock(b));
+  const std::vector<uint64_t> all = allBlocks(m);
   int calls = 0;
   std::optional<RobotCommand> cmd;
   do {
@@ -269,8 +274,7 @@ TEST(Executor, ReplansWhenALegBecomesBlocked) {
   ExecutorInput in;
   in.map = &m;
   in.position_W = {1, 2};
-  std::vector<uint64_t> all;
-  for (const auto& b : m.sortedBlockIndices()) all.push_back(map::packBlock(b));
+  const std::vector<uint64_t> all = allBlocks(m);
   ASSERT_TRUE(ex.next(in));  // initial observation
   in.touched_blocks = all;
   const std::optional<RobotCommand> first = ex.next(in);

@@ -2,15 +2,13 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+
+#include "pose/core/rotation.hpp"
 
 namespace pose::planning {
 namespace {
 
-double wrap(double a) {
-  a = std::remainder(a, 2.0 * kPi);
-  return a <= -kPi ? a + 2.0 * kPi : a;
-}
+constexpr const char* kNothingLeft = "exploration complete: no reachable frontier or open sector left";
 
 /// "(x, y)" with one decimal.
 std::string at(double x, double y) {
@@ -45,7 +43,7 @@ Executor::Executor(const PlannerConfig& config, const RobotModel& robot, const E
 
 void Executor::log(double t_s, const std::string& text) {
   events_.push_back({t_s, text});
-  if (std::getenv("POSE_PLANNER_PROFILE")) std::fprintf(stderr, "%.1f s  %s\n", t_s, text.c_str());
+  if (plannerProfiling()) std::fprintf(stderr, "%.1f s  %s\n", t_s, text.c_str());
 }
 
 std::optional<RobotCommand> Executor::finish(const ExecutorInput& in, const std::string& reason,
@@ -138,7 +136,7 @@ std::optional<RobotCommand> Executor::observeSemantic(const ExecutorInput& in) {
     }
     pending_ = p;
   }
-  if (std::abs(wrap(pending_->yaw_rad - in.yaw_rad)) > options_.yaw_tolerance_rad) {
+  if (std::abs(wrapAngle(pending_->yaw_rad - in.yaw_rad)) > options_.yaw_tolerance_rad) {
     state_ = State::kAlign;
     return RobotCommand{RobotCommand::Kind::kTurn, 0.0, 0.0, pending_->yaw_rad};
   }
@@ -225,8 +223,7 @@ std::optional<RobotCommand> Executor::next(const ExecutorInput& in) {
   }
   if (force || !target_ || in.t_s - last_plan_t_ >= options_.replan_period_s) {
     if (!replan(in, target_ ? why : (force ? why : "no target"))) {
-      return finish(in, "exploration_complete",
-                    "exploration complete: no reachable frontier or open sector left");
+      return finish(in, "exploration_complete", kNothingLeft);
     }
   }
 
@@ -241,23 +238,24 @@ std::optional<RobotCommand> Executor::next(const ExecutorInput& in) {
     // The robot's own cell may be inside the inflation band: check from 0.3 m on.
     const Vector2d from = len > 0.3 ? Vector2d(in.position_W + d * (0.3 / len)) : w;
     if (len <= 0.3 || planner_.grid().segmentClear(from, w)) {
-      const double step = std::min(len, options_.max_leg_m);
-      const Vector2d to = len > 0 ? Vector2d(in.position_W + d * (step / len)) : w;
-      if (step >= len && waypoints_.size() > 1) waypoints_.erase(waypoints_.begin());
+      if (len <= options_.max_leg_m && waypoints_.size() > 1) waypoints_.erase(waypoints_.begin());
       state_ = State::kTravel;
-      return RobotCommand{RobotCommand::Kind::kMove, to.x(), to.y(), 0.0};
+      return legTowards(in.position_W, w);
     }
     log(in.t_s, "leg to " + at(w.x(), w.y()) + " crosses an obstacle now: re-planning");
     if (!replan(in, "leg invalid")) {
-      return finish(in, "exploration_complete", "exploration complete: no reachable frontier or open sector left");
+      return finish(in, "exploration_complete", kNothingLeft);
     }
   }
   // Even the fresh plan's first leg is not clear (the robot stands in an inflated band):
   // take it anyway; the simulator or robot reports a real collision as blocked.
-  const Vector2d w = waypoints_.front();
-  const Vector2d d = w - in.position_W;
-  const double step = std::min(d.norm(), options_.max_leg_m);
-  const Vector2d to = d.norm() > 0 ? Vector2d(in.position_W + d * (step / d.norm())) : w;
+  return legTowards(in.position_W, waypoints_.front());
+}
+
+RobotCommand Executor::legTowards(const Vector2d& from, const Vector2d& w) const {
+  const Vector2d d = w - from;
+  const double len = d.norm();
+  const Vector2d to = len > options_.max_leg_m ? Vector2d(from + d * (options_.max_leg_m / len)) : w;
   return RobotCommand{RobotCommand::Kind::kMove, to.x(), to.y(), 0.0};
 }
 

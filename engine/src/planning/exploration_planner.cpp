@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "pose/core/error.hpp"
+#include "pose/core/rotation.hpp"
 #include "pose/planning/tsp/tsp_solver.hpp"
 
 namespace pose::planning {
@@ -15,12 +16,6 @@ namespace {
 
 /// Cost of a pair no path connects: large enough that the tour visits it last.
 constexpr double kDisconnectedS = 1e6;
-
-double wrap(double a) {
-  a = std::fmod(a + kPi, 2.0 * kPi);
-  if (a < 0) a += 2.0 * kPi;
-  return a - kPi;
-}
 
 TraversabilityOptions withBounds(TraversabilityOptions t, const AlignedBox3d& b) {
   t.bounds_W = Eigen::AlignedBox2d(b.min().head<2>(), b.max().head<2>());
@@ -35,6 +30,11 @@ GainOptions withRegion(GainOptions g, const AlignedBox3d& b, const RobotModel& r
 
 }  // namespace
 
+bool plannerProfiling() {
+  static const bool on = std::getenv("POSE_PLANNER_PROFILE") != nullptr;  // read once
+  return on;
+}
+
 bool sameViewpoint(const Viewpoint& a, const Viewpoint& b) {
   if (a.kind != b.kind) return false;
   if (a.kind == Viewpoint::Kind::kSemantic) return a.object_id == b.object_id && a.sector == b.sector;
@@ -48,10 +48,10 @@ double travelTime(const Vector2d& a, bool has_a_yaw, double a_yaw, const Viewpoi
   const Vector2d d = b.position_W - a;
   if (d.norm() > 1e-6) {
     const double bearing = std::atan2(d.y(), d.x());
-    if (has_a_yaw) turn += std::abs(wrap(bearing - a_yaw));
-    if (b.hasYaw()) turn += std::abs(wrap(b.yaw_rad - bearing));
+    if (has_a_yaw) turn += std::abs(wrapAngle(bearing - a_yaw));
+    if (b.hasYaw()) turn += std::abs(wrapAngle(b.yaw_rad - bearing));
   } else if (has_a_yaw && b.hasYaw()) {
-    turn += std::abs(wrap(b.yaw_rad - a_yaw));
+    turn += std::abs(wrapAngle(b.yaw_rad - a_yaw));
   }
   return path_m / robot.speed_mps + turn / robot.turn_rate_radps;
 }
@@ -223,7 +223,7 @@ Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::Obje
     plan.stats.tour_cost = r.cost;
   }
   last_tour_ = plan.tour;
-  if (std::getenv("POSE_PLANNER_PROFILE")) {
+  if (plannerProfiling()) {
     auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
     const auto t4 = std::chrono::steady_clock::now();
     std::fprintf(stderr, "plan: field+frontiers %.1f ms (%zu clusters), exploration %.1f ms (%zu, gains %zu), semantic %.1f ms (%zu), tsp %.1f ms\n",

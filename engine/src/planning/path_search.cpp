@@ -28,6 +28,21 @@ double moveCost(const TraversabilityGrid& g, int from, int to, int k) {
   return g.blocked(from) ? len * kEscapeCost : kUnreachable;
 }
 
+/// Calls fn(neighbour, move cost) for every finite move out of `cell` into a neighbour
+/// that skip(neighbour) does not rule out (checked first: it saves the cost lookup).
+template <typename Skip, typename Fn>
+void forEachMove(const TraversabilityGrid& g, int cell, Skip&& skip, Fn&& fn) {
+  const Vector2i c = g.cellOfIndex(cell);
+  for (int k = 0; k < 8; ++k) {
+    const Vector2i nb(c.x() + kDx[k], c.y() + kDy[k]);
+    if (!g.inside(nb)) continue;
+    const int v = g.index(nb);
+    if (skip(v)) continue;
+    const double w = moveCost(g, cell, v, k);
+    if (w != kUnreachable) fn(v, w);
+  }
+}
+
 }  // namespace
 
 DistanceField::DistanceField(const TraversabilityGrid& grid, int source, std::span<const int> targets)
@@ -58,21 +73,14 @@ DistanceField::DistanceField(const TraversabilityGrid& grid, int source, std::sp
     done[u] = 1;
     ++settled_;
     if (!wanted.empty() && wanted[u] && --remaining == 0) break;
-    const Vector2i c = grid.cellOfIndex(e.cell);
-    for (int k = 0; k < 8; ++k) {
-      const Vector2i nb(c.x() + kDx[k], c.y() + kDy[k]);
-      if (!grid.inside(nb)) continue;
-      const int v = grid.index(nb);
-      if (done[static_cast<size_t>(v)]) continue;
-      const double w = moveCost(grid, e.cell, v, k);
-      if (w == kUnreachable) continue;
-      const double nc = e.key + w;
-      if (nc < cost_[static_cast<size_t>(v)]) {
-        cost_[static_cast<size_t>(v)] = nc;
-        parent_[static_cast<size_t>(v)] = e.cell;
-        q.push({nc, v});
-      }
-    }
+    const auto settled = [&](int v) { return done[static_cast<size_t>(v)] != 0; };
+    forEachMove(grid, e.cell, settled, [&](int v, double w) {
+      const auto vi = static_cast<size_t>(v);
+      if (e.key + w >= cost_[vi]) return;
+      cost_[vi] = e.key + w;
+      parent_[vi] = e.cell;
+      q.push({cost_[vi], v});
+    });
   }
   // Costs of cells reached but not settled (early stop) are upper bounds: drop them so that
   // cost() is exact wherever it is finite.
@@ -120,21 +128,14 @@ std::vector<int> findPath(const TraversabilityGrid& grid, int from, int to) {
     if (closed[u]) continue;
     closed[u] = 1;
     if (e.cell == to) break;
-    const Vector2i c = grid.cellOfIndex(e.cell);
-    for (int k = 0; k < 8; ++k) {
-      const Vector2i nb(c.x() + kDx[k], c.y() + kDy[k]);
-      if (!grid.inside(nb)) continue;
-      const int v = grid.index(nb);
-      if (closed[static_cast<size_t>(v)]) continue;
-      const double w = moveCost(grid, e.cell, v, k);
-      if (w == kUnreachable) continue;
-      const double nc = g[u] + w;
-      if (nc < g[static_cast<size_t>(v)]) {
-        g[static_cast<size_t>(v)] = nc;
-        parent[static_cast<size_t>(v)] = e.cell;
-        q.push({nc + heuristic(v), v});
-      }
-    }
+    const auto is_closed = [&](int v) { return closed[static_cast<size_t>(v)] != 0; };
+    forEachMove(grid, e.cell, is_closed, [&](int v, double w) {
+      const auto vi = static_cast<size_t>(v);
+      if (g[u] + w >= g[vi]) return;
+      g[vi] = g[u] + w;
+      parent[vi] = e.cell;
+      q.push({g[vi] + heuristic(v), v});
+    });
   }
   if (!closed[static_cast<size_t>(to)]) return {};
   std::vector<int> cells;

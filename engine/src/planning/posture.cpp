@@ -6,15 +6,11 @@
 
 #include "pose/core/error.hpp"
 #include "pose/core/rotation.hpp"
+#include "pose/raycast/ray_queries.hpp"
 #include "pose/raycast/ray_walker.hpp"
 
 namespace pose::planning {
 namespace {
-
-double wrap(double a) {
-  a = std::remainder(a, 2.0 * kPi);
-  return a < -kPi ? a + 2.0 * kPi : (a >= kPi ? a - 2.0 * kPi : a);
-}
 
 void validate(const PostureGridOptions& o) {
   if (o.pitches_rad.empty() || o.rolls_rad.empty()) throw InvalidArgument("PostureGridOptions: empty posture grid");
@@ -26,23 +22,11 @@ void validate(const PostureGridOptions& o) {
                   o.half_fov_rad, "must lie in (0, pi/2)");
 }
 
-/// Slab test: parameter range of origin + t·dir inside box, clipped to [0, t_max].
+/// Parameter range of origin + t·dir inside box, within [0, t_max].
 bool clip(const Vector3d& o, const Vector3d& d, const AlignedBox3d& b, double t_max, double* t0, double* t1) {
-  double lo = 0.0, hi = t_max;
-  for (int i = 0; i < 3; ++i) {
-    if (std::abs(d[i]) < 1e-12) {
-      if (o[i] < b.min()[i] || o[i] > b.max()[i]) return false;
-      continue;
-    }
-    double a = (b.min()[i] - o[i]) / d[i], c = (b.max()[i] - o[i]) / d[i];
-    if (a > c) std::swap(a, c);
-    lo = std::max(lo, a);
-    hi = std::min(hi, c);
-    if (lo > hi) return false;
-  }
-  *t0 = lo;
-  *t1 = hi;
-  return true;
+  *t0 = 0.0;
+  *t1 = t_max;
+  return raycast::clipRayToBox(o, d, b, t0, t1);
 }
 
 /// The inflated box as a dense voxel index space.
@@ -94,7 +78,7 @@ std::vector<Vector3d> latticeTowards(const Vector3d& origin, const AlignedBox3d&
     double lo = 0.0, hi = 0.0;
     for (int i = 0; i < 4; ++i) {
       const double x = (i & 1) ? box.max().x() : box.min().x(), y = (i & 2) ? box.max().y() : box.min().y();
-      const double da = wrap(std::atan2(y - origin.y(), x - origin.x()) - a0);
+      const double da = wrapAngle(std::atan2(y - origin.y(), x - origin.x()) - a0);
       lo = std::min(lo, da);
       hi = std::max(hi, da);
     }
@@ -254,12 +238,12 @@ AimAlignedPosture aimAlignedPosture(double yaw_vp, double pitch, double roll, do
   requireArgument(std::abs(roll) <= roll_max + 1e-12, "aimAlignedPosture", "roll_rad", roll,
                   "must lie within the roll limit");
   const Vector3d n = rotationYawPitchRoll(yaw_vp, pitch, roll) * Vector3d::UnitZ();  // eq. (5)
-  const double beta0 = wrap(yaw_vp - yaw0);
+  const double beta0 = wrapAngle(yaw_vp - yaw0);
   auto tryDelta = [&](double delta, AimAlignedPosture* out) {
     double th, ph;
     postureForHeading(n, yaw0 + delta, &th, &ph);
     if (std::abs(th) > pitch_max + 1e-12 || std::abs(ph) > roll_max + 1e-12) return false;
-    *out = {wrap(yaw0 + delta), th, ph, delta, false};
+    *out = {wrapAngle(yaw0 + delta), th, ph, delta, false};
     return true;
   };
   // Eq. (7)-(8): increasing |Δψ| from zero, both directions (towards β0 first), β0 at its place.
@@ -278,7 +262,7 @@ AimAlignedPosture aimAlignedPosture(double yaw_vp, double pitch, double roll, do
   }
   // The target-facing turn β0 reproduces θ*, φ* by construction (reached here only when β0
   // is a multiple of δψ that rounding pushed past the limits).
-  out = {wrap(yaw_vp), pitch, roll, beta0, true};
+  out = {wrapAngle(yaw_vp), pitch, roll, beta0, true};
   return out;
 }
 

@@ -24,9 +24,9 @@ void requireOrigin(const map::OccupancyMap& map, const Vector3d& origin_W, const
   (void)map.keyOf(origin_W);  // throws OutOfRange naming the point
 }
 
-/// Segment parameter range [t0, t1] of origin + t·dir inside box (slab test); false if none.
-bool clipToBox(const Vector3d& origin, const Vector3d& dir, const AlignedBox3d& box,
-               double* t0, double* t1) {
+}  // namespace
+
+bool clipRayToBox(const Vector3d& origin, const Vector3d& dir, const AlignedBox3d& box, double* t0, double* t1) {
   for (int i = 0; i < 3; ++i) {
     if (dir[i] == 0.0) {
       if (origin[i] < box.min()[i] || origin[i] > box.max()[i]) return false;
@@ -41,6 +41,8 @@ bool clipToBox(const Vector3d& origin, const Vector3d& dir, const AlignedBox3d& 
   }
   return true;
 }
+
+namespace {
 
 /// Cuts `end` so that the key stays in range (rays near the edge of the key space).
 Vector3d clampedEnd(const map::OccupancyMap& map, const Vector3d& origin, const Vector3d& dir,
@@ -93,7 +95,7 @@ void walkUnknown(const map::OccupancyMap& map, const Vector3d& origin_W, const V
                  const UnknownCountOptions& options, map::OccupancyMap::ConstAccessor& accessor,
                  internal::VoxelMarks& marks) {
   double t0 = 0.0, t1 = options.max_range_m;
-  if (options.region_W && !clipToBox(origin_W, dir, *options.region_W, &t0, &t1)) return;
+  if (options.region_W && !clipRayToBox(origin_W, dir, *options.region_W, &t0, &t1)) return;
   RayWalker walker(origin_W, clampedEnd(map, origin_W, dir, t1), 1.0 / map.resolution());
   map::VoxelKey key;
   while (walker.step(&key)) {

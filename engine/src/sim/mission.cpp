@@ -24,35 +24,43 @@ size_t sampleIndex(double t_s, double period_s) {
   return static_cast<size_t>(std::floor(t_s / period_s + 1e-9));
 }
 
-/// Refuses a drive leg along which Spot's footprint would touch scene geometry (checked
-/// every 0.25 m), naming the tour step and the place.
-void checkFootprint(const SimWorld& world, const SpotParams& spot, const MotionSegment& seg, size_t step_no) {
-  const int n = std::max(1, static_cast<int>(std::ceil(seg.distance_m() / 0.25)));
+/// Drive legs are checked for collisions at n + 1 samples, every 0.25 m.
+int footprintSamples(const MotionSegment& seg) {
+  return std::max(1, static_cast<int>(std::ceil(seg.distance_m() / 0.25)));
+}
+
+/// Index of the first sample at which Spot's footprint touches the scene, or -1.
+int firstCollidingSample(const SimWorld& world, const SpotParams& spot, const MotionSegment& seg) {
+  const int n = footprintSamples(seg);
   for (int k = 0; k <= n; ++k) {
     const SpotState s = seg.at(seg.duration_s * k / n);
-    if (footprintCollides(world.scene, spot, s.x_m, s.y_m, s.yaw_rad)) {
-      std::ostringstream os;
-      os << "tour step " << step_no << ": Spot's footprint hits the scene at (" << s.x_m << ", " << s.y_m
-         << ") on the way from (" << seg.from.x_m << ", " << seg.from.y_m << ") to (" << seg.to.x_m << ", "
-         << seg.to.y_m << ")";
-      throw InvalidArgument(os.str());
-    }
+    if (footprintCollides(world.scene, spot, s.x_m, s.y_m, s.yaw_rad)) return k;
   }
+  return -1;
+}
+
+/// Refuses a drive leg along which Spot's footprint would touch scene geometry, naming the
+/// tour step and the place.
+void checkFootprint(const SimWorld& world, const SpotParams& spot, const MotionSegment& seg, size_t step_no) {
+  const int k = firstCollidingSample(world, spot, seg);
+  if (k < 0) return;
+  const SpotState s = seg.at(seg.duration_s * k / footprintSamples(seg));
+  std::ostringstream os;
+  os << "tour step " << step_no << ": Spot's footprint hits the scene at (" << s.x_m << ", " << s.y_m
+     << ") on the way from (" << seg.from.x_m << ", " << seg.from.y_m << ") to (" << seg.to.x_m << ", "
+     << seg.to.y_m << ")";
+  throw InvalidArgument(os.str());
 }
 
 /// Shortens a drive to the last collision-free sample before Spot's footprint would first
-/// touch the scene (sampled every 0.25 m). True if it was shortened.
+/// touch the scene. True if it was shortened.
 bool truncateAtCollision(const SimWorld& world, const SpotParams& spot, MotionSegment* seg) {
-  const int n = std::max(1, static_cast<int>(std::ceil(seg->distance_m() / 0.25)));
-  for (int k = 0; k <= n; ++k) {
-    const SpotState s = seg->at(seg->duration_s * k / n);
-    if (!footprintCollides(world.scene, spot, s.x_m, s.y_m, s.yaw_rad)) continue;
-    const double keep = k == 0 ? 0.0 : static_cast<double>(k - 1) / n;
-    seg->to = seg->at(seg->duration_s * keep);
-    seg->duration_s *= keep;
-    return true;
-  }
-  return false;
+  const int k = firstCollidingSample(world, spot, *seg);
+  if (k < 0) return false;
+  const double keep = k == 0 ? 0.0 : static_cast<double>(k - 1) / footprintSamples(*seg);
+  seg->to = seg->at(seg->duration_s * keep);
+  seg->duration_s *= keep;
+  return true;
 }
 
 }  // namespace

@@ -24,6 +24,19 @@ void writeText(const std::filesystem::path& path, const std::string& text) {
 
 }  // namespace
 
+CycleTimeStats cycleTimeStats(std::vector<double> ms) {
+  CycleTimeStats c;
+  if (ms.empty()) return c;
+  std::sort(ms.begin(), ms.end());
+  double sum = 0.0;
+  for (double m : ms) sum += m;
+  c.cycles = ms.size();
+  c.mean_ms = sum / static_cast<double>(ms.size());
+  c.p95_ms = ms[static_cast<size_t>(std::ceil(0.95 * static_cast<double>(ms.size()))) - 1];  // nearest rank
+  c.max_ms = ms.back();
+  return c;
+}
+
 std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
   nlohmann::ordered_json j;
   j["scene"] = r.scene;
@@ -70,16 +83,8 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
                   {"scans", r.scans},
                   {"points", r.points}};
   if (!r.planner_cycle_ms.empty()) {
-    std::vector<double> ms = r.planner_cycle_ms;
-    std::sort(ms.begin(), ms.end());
-    double sum = 0.0;
-    for (double m : ms) sum += m;
-    // p95: nearest-rank.
-    const size_t k95 = static_cast<size_t>(std::ceil(0.95 * static_cast<double>(ms.size()))) - 1;
-    j["compute"]["planner"] = {{"cycles", ms.size()},
-                               {"mean_ms", sum / static_cast<double>(ms.size())},
-                               {"p95_ms", ms[k95]},
-                               {"max_ms", ms.back()}};
+    const CycleTimeStats c = cycleTimeStats(r.planner_cycle_ms);
+    j["compute"]["planner"] = {{"cycles", c.cycles}, {"mean_ms", c.mean_ms}, {"p95_ms", c.p95_ms}, {"max_ms", c.max_ms}};
   }
   j["collisions"] = r.collisions;
   nlohmann::ordered_json series = nlohmann::ordered_json::array();

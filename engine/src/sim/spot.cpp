@@ -40,11 +40,6 @@ Isometry3d SpotState::cameraPose(const SpotParams& p) const {
   return bodyPose(p) * Eigen::Translation3d(p.camera_offset_B);
 }
 
-double wrapAngle(double a) {
-  a = std::remainder(a, 2.0 * kPi);
-  return a <= -kPi ? a + 2.0 * kPi : a;
-}
-
 SpotState MotionSegment::at(double t_s) const {
   const double s = duration_s <= 0.0 ? 1.0 : std::clamp(t_s / duration_s, 0.0, 1.0);
   SpotState st;

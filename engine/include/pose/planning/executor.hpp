@@ -94,6 +94,8 @@ class Executor {
   void log(double t_s, const std::string& text);
   std::optional<RobotCommand> recover(const ExecutorInput& in);
   std::optional<RobotCommand> observeSemantic(const ExecutorInput& in);
+  /// A Move towards w, at most max_leg_m long.
+  RobotCommand legTowards(const Vector2d& from, const Vector2d& w) const;
 
   /// The observation chosen on arrival at a semantic viewpoint: heading, then posture.
   struct PendingObservation {

@@ -135,6 +135,9 @@ class ExplorationPlanner {
   std::vector<Vector2d> excluded_positions_;
 };
 
+/// True when POSE_PLANNER_PROFILE is set: cycle time splits and events go to stderr.
+bool plannerProfiling();
+
 /// The same viewpoint across cycles: a semantic one by (object, sector), an exploration one
 /// within 1 m.
 bool sameViewpoint(const Viewpoint& a, const Viewpoint& b);

@@ -24,6 +24,11 @@ struct RayCastResult {
   double distance_m = 0.0;  ///< distance from the origin to where the ray enters that voxel
 };
 
+/// Slab test: narrows [*t0, *t1] (set them first, e.g. to [0, range]) to the parameters t
+/// for which origin + t·dir lies in `box`; false when nothing is left.
+bool clipRayToBox(const Vector3d& origin_W, const Vector3d& dir_W, const AlignedBox3d& box_W, double* t0,
+                  double* t1);
+
 /// Walks from origin_W along direction_W (any non-zero length; normalised here) up to
 /// max_range_m and reports the first occupied voxel (or unknown, per policy). The origin
 /// voxel itself counts. Throws InvalidArgument for a non-finite/zero direction or a

@@ -3,10 +3,18 @@
 /// timeseries.csv, topdown.png (the paper's trajectory-figure style) and the map as PLY.
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "pose/sim/mission.hpp"
 
 namespace pose::sim {
+
+/// Summary of per-cycle wall-clock times (metrics.json compute.planner; p95 nearest-rank).
+struct CycleTimeStats {
+  size_t cycles = 0;
+  double mean_ms = 0.0, p95_ms = 0.0, max_ms = 0.0;
+};
+CycleTimeStats cycleTimeStats(std::vector<double> ms);
 
 /// metrics.json: scene, method, seed, finished, t_eff_s, l_eff_m, n_post, c_o, c_s,
 /// tokens_k, auc_o_own, compute{...}, timeseries[{t, c_o, c_s, dist_m, n_post}], plus

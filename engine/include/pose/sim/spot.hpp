@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "pose/core/rotation.hpp"
 #include "pose/core/types.hpp"
 #include "pose/raycast/mesh_scene.hpp"
 
@@ -54,8 +55,7 @@ struct MotionSegment {
   double distance_m() const { return std::hypot(to.x_m - from.x_m, to.y_m - from.y_m); }
 };
 
-/// Wraps an angle to (−π, π].
-double wrapAngle(double a);
+using pose::wrapAngle;  // core/rotation.hpp
 
 class SpotKinematics {
  public:
