@@ -255,7 +255,8 @@ std::optional<RobotCommand> Executor::next(const ExecutorInput& in) {
 RobotCommand Executor::legTowards(const Vector2d& from, const Vector2d& w) const {
   const Vector2d d = w - from;
   const double len = d.norm();
-  const Vector2d to = len > options_.max_leg_m ? Vector2d(from + d * (options_.max_leg_m / len)) : w;
+  const double step = std::min(len, options_.max_leg_m);
+  const Vector2d to = len > 0 ? Vector2d(from + d * (step / len)) : w;
   return RobotCommand{RobotCommand::Kind::kMove, to.x(), to.y(), 0.0};
 }
 

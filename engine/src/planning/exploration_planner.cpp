@@ -17,6 +17,15 @@ namespace {
 /// Cost of a pair no path connects: large enough that the tour visits it last.
 constexpr double kDisconnectedS = 1e6;
 
+/// Turn angle in [−π, π). Not core's wrapAngle on purpose: the two round differently in the
+/// last bit, and the benchmarked tours depend on this one's tie-breaks (measured: one of 18
+/// sedem runs changes).
+double turnAngle(double a) {
+  a = std::fmod(a + kPi, 2.0 * kPi);
+  if (a < 0) a += 2.0 * kPi;
+  return a - kPi;
+}
+
 TraversabilityOptions withBounds(TraversabilityOptions t, const AlignedBox3d& b) {
   t.bounds_W = Eigen::AlignedBox2d(b.min().head<2>(), b.max().head<2>());
   return t;
@@ -48,10 +57,10 @@ double travelTime(const Vector2d& a, bool has_a_yaw, double a_yaw, const Viewpoi
   const Vector2d d = b.position_W - a;
   if (d.norm() > 1e-6) {
     const double bearing = std::atan2(d.y(), d.x());
-    if (has_a_yaw) turn += std::abs(wrapAngle(bearing - a_yaw));
-    if (b.hasYaw()) turn += std::abs(wrapAngle(b.yaw_rad - bearing));
+    if (has_a_yaw) turn += std::abs(turnAngle(bearing - a_yaw));
+    if (b.hasYaw()) turn += std::abs(turnAngle(b.yaw_rad - bearing));
   } else if (has_a_yaw && b.hasYaw()) {
-    turn += std::abs(wrapAngle(b.yaw_rad - a_yaw));
+    turn += std::abs(turnAngle(b.yaw_rad - a_yaw));
   }
   return path_m / robot.speed_mps + turn / robot.turn_rate_radps;
 }
