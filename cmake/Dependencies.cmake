@@ -10,6 +10,7 @@ find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(assimp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(CURL REQUIRED)  # the OpenAI-compatible VLM client
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs ccalib)
 find_package(CGAL 5 REQUIRED)
 # PCL's config pulls VTK, which needs the C language (enabled in project()) and MPI found.
@@ -19,6 +20,9 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common filters io)
 if(POSE_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
+  # cpp-httplib: loopback Chat Completions servers in the VLM client tests only.
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 endif()
 if(POSE_BUILD_BENCH)
   find_package(benchmark REQUIRED)

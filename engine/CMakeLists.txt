@@ -65,9 +65,16 @@ pose_add_module(planning
   PUBLIC_DEPS pose::core pose::map pose::raycast pose::semantic
   PRIVATE_DEPS opencv_core opencv_imgproc)
 
+pose_add_module(vlm
+  SOURCES src/vlm/verdict.cpp src/vlm/providers.cpp src/vlm/offline_provider.cpp
+          src/vlm/openai_provider.cpp src/vlm/inputs.cpp src/vlm/session.cpp
+          src/vlm/session_manager.cpp
+  PUBLIC_DEPS pose::planning pose::sensors
+  PRIVATE_DEPS CURL::libcurl nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
+
 pose_add_module(methods
   SOURCES src/methods/methods.cpp
-  PUBLIC_DEPS pose::planning pose::sim)
+  PUBLIC_DEPS pose::planning pose::sim pose::vlm)
 
 # Umbrella target: link this to get the whole engine.
 add_library(pose_engine INTERFACE)

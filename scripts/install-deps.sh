@@ -15,6 +15,8 @@ packages=(
   libpcl-dev libcgal-dev
   # command line and configuration
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
+  # VLM sessions: the OpenAI-compatible client, and loopback test servers
+  libcurl4-openssl-dev libcpp-httplib-dev
   # tests and benchmarks (OctoMap is a peer in tests and benchmarks only)
   libgtest-dev libgmock-dev libbenchmark-dev liboctomap-dev
 )

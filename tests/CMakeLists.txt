@@ -34,3 +34,9 @@ pose_add_test(pose_semantic_test
 pose_add_test(pose_methods_test
   SOURCES methods/sedem_mission_test.cpp
   DEPS pose::methods nlohmann_json::nlohmann_json)
+pose_add_test(pose_methods_vlm_test
+  SOURCES methods/vlm_methods_test.cpp
+  DEPS pose::methods nlohmann_json::nlohmann_json opencv_imgcodecs PkgConfig::HTTPLIB)
+pose_add_test(pose_vlm_test
+  SOURCES vlm/verdict_test.cpp vlm/session_test.cpp vlm/http_provider_test.cpp vlm/inputs_test.cpp
+  DEPS pose::vlm nlohmann_json::nlohmann_json opencv_imgcodecs PkgConfig::HTTPLIB)

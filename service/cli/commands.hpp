@@ -32,6 +32,10 @@ struct SimArgs {
   double start_jitter_m = 0.5;  // the seed also moves the start
   bool no_semantic = false;
   double camera_period_s = 3.0;
+  // VLM provider (methods with VLM use); POSE_VLM_* in the environment fill what is unset.
+  std::string vlm_provider;  // offline | openai | record | replay
+  std::string vlm_url;
+  std::string vlm_cache;
 };
 void addSimOptions(CLI::App* cmd, SimArgs* args);
 int runSimWith(const SimArgs& args);

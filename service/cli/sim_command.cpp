@@ -43,7 +43,15 @@ int runSim(const SimArgs& a) {
               spec.size_m.x(), spec.size_m.y(), spec.objects.size(), a.method.c_str(),
               static_cast<unsigned long long>(a.seed));
   const sim::SimWorld world = sim::buildWorld(std::move(spec));
-  if (!source) source = methods::makePlannerTour(a.method, world, spot, a.seed);  // throws for unknown names
+  if (!source) {  // throws for unknown names
+    methods::RunSettings run;
+    run.provider = vlm::ProviderConfig::fromEnvironment(vlm::ProviderConfig{});
+    if (!a.vlm_provider.empty()) run.provider.kind = a.vlm_provider;
+    if (!a.vlm_url.empty()) run.provider.http.base_url = a.vlm_url;
+    if (!a.vlm_cache.empty()) run.provider.cache_path = a.vlm_cache;
+    run.out_dir = a.out_dir;
+    source = methods::makePlannerTour(a.method, world, spot, a.seed, run, /*use_environment=*/false);
+  }
   sim::GroundTruthOptions gt_options;
   gt_options.ray_range_m = options.ray_range_m;
   gt_options.sweep_spacing_m = world.spec.profile == "real" ? 1.0 : 2.0;
@@ -85,6 +93,12 @@ int runSim(const SimArgs& a) {
       std::printf("  %7.1f s  %s\n", r.events[k].first, r.events[k].second.c_str());
     }
   }
+  if (r.vlm) {
+    std::printf("vlm: %s; %zu sessions, %zu consults, %zu heartbeats, %zu arrival calls, %zu failed; %.1f k tokens%s "
+                "by t_eff (calls in %s/vlm)\n",
+                r.vlm->provider.c_str(), r.vlm->sessions, r.vlm->consults, r.vlm->heartbeats, r.vlm->arrivals,
+                r.vlm->failures, r.tokens_k, r.vlm->tokens_estimated ? " (estimated)" : "", a.out_dir.c_str());
+  }
   std::printf("end: %s at %.0f s; t_eff %.0f s, C_o %.1f %%, C_s %.1f %%, AUC_o %.3f, %.0f m, %d postures\n",
               r.end_reason.c_str(), r.t_end_s, r.t_eff_s, 100 * r.c_o, 100 * r.c_s, r.auc_o_own, r.l_eff_m,
               r.n_post);
@@ -123,7 +137,9 @@ int runSim(const SimArgs& a) {
 
 void addSimOptions(CLI::App* cmd, SimArgs* a) {
   cmd->add_option("--scene", a->scene, "built-in scene name or scene file")->capture_default_str();
-  cmd->add_option("--method", a->method, "tour source: sedem (planner) or scripted (with --tour)")
+  cmd->add_option("--method", a->method,
+                  "tour source: sedem, sedem-5dof, vlm-at-arrival, pose, pose-wo-vp, pose-wo-ps, pose-wo-aa, or "
+                  "scripted (with --tour)")
       ->capture_default_str();
   cmd->add_option("--tour", a->tour, "tour file for --method scripted");
   cmd->add_option("--seed", a->seed, "random seed")->capture_default_str();
@@ -138,6 +154,11 @@ void addSimOptions(CLI::App* cmd, SimArgs* a) {
   cmd->add_option("--camera-period", a->camera_period_s, "seconds between camera frames while moving")
       ->capture_default_str();
   cmd->add_flag("--no-semantic", a->no_semantic, "no camera-LiDAR fusion: C_o from the occupancy map");
+  cmd->add_option("--vlm", a->vlm_provider,
+                  "VLM provider for pose, pose-wo-ps, pose-wo-aa, vlm-at-arrival: offline (default, rules, not a "
+                  "model) | openai | record | replay (or POSE_VLM_PROVIDER)");
+  cmd->add_option("--vlm-url", a->vlm_url, "OpenAI-compatible base URL, e.g. http://127.0.0.1:8080/v1 (or POSE_VLM_BASE_URL)");
+  cmd->add_option("--vlm-cache", a->vlm_cache, "record/replay JSONL cache (or POSE_VLM_CACHE)");
 }
 
 CommandRunner addSimCommand(CLI::App& app) {

@@ -8,21 +8,14 @@
 #include "pose/methods/methods.hpp"
 #include "pose/sim/mission_output.hpp"
 
+#include "common/sim_worlds.hpp"
 namespace pose::methods {
 namespace {
 
+using pose::test::oneTargetWorld;
+
 using sim::MissionResult;
 
-/// A 12 × 12 m hall with one target machine in the middle (the simulator tests' world).
-sim::SimWorld oneTargetWorld(const std::string& start = "{x: 2, y: 6}") {
-  return sim::buildWorld(sim::parseScene(
-      "name: one_target\nsize: [12, 12]\nheight: 5\nstarts: [" + start + "]\n"
-      "objects:\n"
-      "  - name: tower\n    id: 1\n    class: machine\n    target: true\n    pose: {x: 6, y: 6}\n"
-      "    parts:\n      - {name: base, box: [2, 1, 1], at: [0, 0, 0.5]}\n"
-      "      - {name: column, box: [0.5, 0.5, 3.5], at: [0.5, 0, 1.75]}\n",
-      "one_target.yaml", "."));
-}
 
 struct SedemRun {
   MissionResult result;
@@ -132,10 +125,6 @@ TEST(PostureMethods, TiltedObservationsCoverMoreOfATallTarget) {
     EXPECT_EQ(tilted.result.postures.size(), tilted.tour->executor().postures()) << method;  // every one executed
     EXPECT_GT(tilted.result.c_o, level.result.c_o + 0.03) << method;
   }
-  // Methods that need VLM pruning say how they run without it.
-  const SedemRun pose = runMethod("pose", world, 1, 60.0);
-  ASSERT_FALSE(pose.result.events.empty());
-  EXPECT_NE(pose.result.events.front().second.find("pose-wo-vp"), std::string::npos);
 }
 
 TEST(Methods, UnknownMethodIsRefusedNamingTheAvailableOnes) {

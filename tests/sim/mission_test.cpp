@@ -9,8 +9,11 @@
 #include "pose/sim/mission.hpp"
 #include "pose/sim/mission_output.hpp"
 
+#include "common/sim_worlds.hpp"
 namespace pose::sim {
 namespace {
+
+using pose::test::oneTargetWorld;
 
 constexpr double kTimeToleranceS = 1e-9;
 
@@ -70,17 +73,6 @@ TEST(Metrics, EffectiveTerminalAndAucOnHandComputedSeries) {
   EXPECT_NEAR(areaUnderCoverage(s, 4.5), 0.225, 1e-12);  // interpolated inside a step
 }
 
-/// A 12 × 12 m room with one tall target: a 2 × 1 × 1 m base with a 3.5 m column whose top
-/// the level LiDAR cannot see from 3 m.
-SimWorld oneTargetWorld() {
-  return buildWorld(parseScene(
-      "name: one_target\nsize: [12, 12]\nheight: 5\nstarts: [{x: 2, y: 6}]\n"
-      "objects:\n"
-      "  - name: tower\n    id: 1\n    class: machine\n    target: true\n    pose: {x: 6, y: 6}\n"
-      "    parts:\n      - {name: base, box: [2, 1, 1], at: [0, 0, 0.5]}\n"
-      "      - {name: column, box: [0.5, 0.5, 3.5], at: [0.5, 0, 1.75]}\n",
-      "one_target.yaml", "."));
-}
 
 /// Eight viewpoints on a circle of radius 3 m around (6, 6), facing the centre, each with a
 /// posture observation.

@@ -7,7 +7,7 @@
 namespace pose::methods {
 
 std::vector<std::string> plannerMethods() {
-  return {"sedem", "sedem-5dof", "pose-wo-vp", "pose-wo-aa", "pose-wo-ps", "pose"};
+  return {"sedem", "sedem-5dof", "vlm-at-arrival", "pose", "pose-wo-vp", "pose-wo-ps", "pose-wo-aa"};
 }
 
 planning::PlannerConfig plannerConfig(const std::string& method, const sim::SimWorld& world, uint64_t seed) {
@@ -35,12 +35,11 @@ planning::PlannerConfig plannerConfig(const std::string& method, const sim::SimW
     c.gain.range_m = 3.5;
     c.posture.range_m = 3.5;
   }
-  // The posture stage (POSE Sec. IV-B (c), IV-D). VLM pruning does not exist yet, so the
-  // methods that differ from these only by it run without it (see methodNote()).
+  // The posture stage (POSE Sec. IV-B (c), IV-D); pruning is added by makePlannerTour.
   if (method == "sedem-5dof") {
     c.posture_mode = planning::PostureMode::kFacing;  // highest gain, box not inflated, face then tilt
     c.posture.box_inflation_m = 0.0;
-  } else if (method == "pose-wo-aa") {
+  } else if (method == "pose-wo-aa" || method == "vlm-at-arrival") {
     c.posture_mode = planning::PostureMode::kFacing;
   } else if (method == "pose-wo-vp" || method == "pose") {
     c.posture_mode = planning::PostureMode::kAimAligned;
@@ -48,11 +47,28 @@ planning::PlannerConfig plannerConfig(const std::string& method, const sim::SimW
   return c;
 }
 
-std::string methodNote(const std::string& method) {
-  if (method == "pose") return "pose runs as pose-wo-vp: VLM pruning is not implemented yet";
-  if (method == "pose-wo-ps") return "pose-wo-ps runs as sedem: VLM pruning is not implemented yet";
-  if (method == "pose-wo-aa") return "pose-wo-aa runs without VLM pruning (not implemented yet)";
-  return "";
+bool usesPruning(const std::string& m) { return m == "pose" || m == "pose-wo-ps" || m == "pose-wo-aa"; }
+bool usesArrivalVlm(const std::string& m) { return m == "vlm-at-arrival"; }
+
+vlm::VlmConfig vlmConfig(const planning::PlannerConfig& c, const sim::SimWorld& world, const planning::RobotModel& robot) {
+  vlm::VlmConfig v;
+  v.class_names = world.class_names;
+  v.posture = c.posture;
+  v.view = c.semantic;
+  v.view.camera_height_m = robot.camera_height_m;
+  v.view.camera_forward_m = robot.camera_forward_m;
+  v.geometry.lidar_height_m = robot.lidar_height_m;
+  v.geometry.camera_height_m = robot.camera_height_m;
+  v.geometry.half_fov_rad = c.posture.half_fov_rad;
+  v.geometry.ray_range_m = c.posture.range_m;
+  v.geometry.detection_range_m = world.spec.profile == "real" ? 3.5 : 6.0;  // d_max (DESIGN.md §4)
+  v.geometry.pitches_rad = c.posture.pitches_rad;
+  v.geometry.rolls_rad = c.posture.rolls_rad;
+  v.geometry.standoffs_m = c.semantic.standoffs_m;
+  v.geometry.panorama_width = c.semantic.panorama_width_px;
+  v.geometry.panorama_height = c.semantic.panorama_width_px / 2;
+  v.session.max_keep = world.spec.profile == "real" ? 5 : 3;
+  return v;
 }
 
 planning::RobotModel robotModel(const sim::SpotParams& spot) {
@@ -74,6 +90,38 @@ PlannerTour::PlannerTour(const planning::PlannerConfig& config, const planning::
                          const planning::ExecutorOptions& options)
     : method_(config.method), executor_(config, robot, options) {}
 
+PlannerTour::PlannerTour(const planning::PlannerConfig& config, const planning::RobotModel& robot,
+                         const planning::ExecutorOptions& options, const vlm::VlmConfig& vlm,
+                         std::unique_ptr<vlm::Provider> provider, bool pruning, bool arrival)
+    : method_(config.method), executor_(config, robot, options), provider_(std::move(provider)) {
+  if (pruning) {
+    sessions_ = std::make_unique<vlm::SessionManager>(vlm, *provider_);
+    executor_.planner().setPruner(sessions_.get());
+  }
+  if (arrival) {
+    arrival_ = std::make_unique<vlm::ArrivalConsultant>(vlm, *provider_);
+    executor_.setArrivalAdvisor(arrival_.get());
+  }
+}
+
+PlannerTour::~PlannerTour() = default;
+
+std::optional<sim::VlmReport> PlannerTour::vlm() const {
+  if (!sessions_ && !arrival_) return std::nullopt;
+  sim::VlmReport r;
+  r.provider = provider_->name();
+  r.provider_is_model = provider_->isModel();
+  const vlm::VlmSummary s = sessions_ ? sessions_->summary() : arrival_->summary();
+  r.sessions = s.sessions;
+  r.consults = s.consults;
+  r.heartbeats = s.heartbeats;
+  r.arrivals = s.arrivals;
+  r.failures = s.failures;
+  r.tokens_estimated = s.usage.estimated;
+  r.tokens_k_at = sessions_ ? sessions_->tokenTimeline() : arrival_->tokenTimeline();
+  return r;
+}
+
 std::optional<sim::TourStep> PlannerTour::next(const sim::MissionView& view) {
   planning::ExecutorInput in;
   in.t_s = view.t_s;
@@ -81,6 +129,7 @@ std::optional<sim::TourStep> PlannerTour::next(const sim::MissionView& view) {
   in.yaw_rad = view.state.yaw_rad;
   in.map = view.map;
   in.objects = view.objects;
+  in.panorama = view.last_frame != nullptr ? &view.last_frame->rgb : nullptr;
   in.touched_blocks = view.touched_blocks;
   in.blocked = view.blocked;
   const std::optional<planning::RobotCommand> cmd = executor_.next(in);
@@ -91,6 +140,10 @@ std::optional<sim::TourStep> PlannerTour::next(const sim::MissionView& view) {
     case planning::RobotCommand::Kind::kMoveBack: step.kind = sim::TourStep::Kind::kMoveBack; break;
     case planning::RobotCommand::Kind::kTurn: step.kind = sim::TourStep::Kind::kTurn; break;
     case planning::RobotCommand::Kind::kCapture: step.kind = sim::TourStep::Kind::kCapture; break;
+    case planning::RobotCommand::Kind::kWait:
+      step.kind = sim::TourStep::Kind::kWait;
+      step.hold_s = cmd->hold_s;
+      break;
     case planning::RobotCommand::Kind::kObserve:
       step.kind = sim::TourStep::Kind::kObserve;
       step.pitch_rad = cmd->pitch_rad;
@@ -110,14 +163,28 @@ std::string PlannerTour::endReason() const {
 
 std::vector<std::pair<double, std::string>> PlannerTour::events() const {
   std::vector<std::pair<double, std::string>> out;
-  if (!methodNote(method_).empty()) out.emplace_back(0.0, methodNote(method_));
   for (const planning::ExecutorEvent& e : executor_.events()) out.emplace_back(e.t_s, e.text);
+  if (sessions_) out.insert(out.end(), sessions_->events().begin(), sessions_->events().end());
+  if (arrival_) out.insert(out.end(), arrival_->events().begin(), arrival_->events().end());
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   return out;
 }
 
 std::unique_ptr<PlannerTour> makePlannerTour(const std::string& method, const sim::SimWorld& world,
-                                             const sim::SpotParams& spot, uint64_t seed) {
-  return std::make_unique<PlannerTour>(plannerConfig(method, world, seed), robotModel(spot));
+                                             const sim::SpotParams& spot, uint64_t seed, const RunSettings& run,
+                                             bool use_environment) {
+  const planning::PlannerConfig config = plannerConfig(method, world, seed);
+  const planning::RobotModel robot = robotModel(spot);
+  if (!usesPruning(method) && !usesArrivalVlm(method)) return std::make_unique<PlannerTour>(config, robot);
+  const vlm::ProviderConfig pc = use_environment ? vlm::ProviderConfig::fromEnvironment(run.provider) : run.provider;
+  vlm::VlmConfig v = vlmConfig(config, world, robot);
+  v.log_dir = run.out_dir;
+  v.session.clock = run.clock;
+  v.consult_model = pc.consult_model;
+  v.heartbeat_model = pc.heartbeat_model;
+  v.max_completion_tokens = pc.max_completion_tokens;
+  return std::make_unique<PlannerTour>(config, robot, planning::ExecutorOptions{}, v, vlm::makeProvider(pc),
+                                       usesPruning(method), usesArrivalVlm(method));
 }
 
 }  // namespace pose::methods

@@ -20,6 +20,7 @@ std::vector<CandidateRow> candidateTable(const map::OccupancyMap& map, const sem
     const SemanticCandidate& v = candidates[i];
     CandidateRow row;
     row.object_id = v.object_id;
+    row.id = v.id;
     row.sector = v.sector;
     row.standoff_m = v.standoff_m;
     row.score_px2 = v.score_px2;

@@ -108,9 +108,11 @@ std::optional<RobotCommand> Executor::observeSemantic(const ExecutorInput& in) {
   const RobotModel& robot = planner_.robot();
   if (!pending_) {
     // Choose the observation once, on arrival, from the map as it is now.
-    PendingObservation p{target_->yaw_rad, 0.0, 0.0, false};
+    PendingObservation p;
+    p.yaw_rad = target_->yaw_rad;
+    p.ask = advisor_ != nullptr;
     const semantic::ObjectModel* object = in.objects ? in.objects->find(target_->object_id) : nullptr;
-    if (cfg.posture_mode != PostureMode::kLevel && object != nullptr) {
+    if (!p.ask && cfg.posture_mode != PostureMode::kLevel && object != nullptr) {
       const PostureQuery q{Vector3d(in.position_W.x(), in.position_W.y(), robot.lidar_height_m), target_->yaw_rad,
                            object->box()};
       const PostureGains g = evaluatePostureGrid(*in.map, {&q, 1}, cfg.posture)[0];
@@ -122,7 +124,9 @@ std::optional<RobotCommand> Executor::observeSemantic(const ExecutorInput& in) {
         if (cfg.posture_mode == PostureMode::kAimAligned) {
           const AimAlignedPosture a = aimAlignedPosture(target_->yaw_rad, g.pitch_rad, g.roll_rad, in.yaw_rad,
                                                         cfg.yaw_step_rad, robot.pitch_max_rad, robot.roll_max_rad);
-          p = {a.yaw_rad, a.pitch_rad, a.roll_rad, true};
+          p.yaw_rad = a.yaw_rad;
+          p.pitch_rad = a.pitch_rad;
+          p.roll_rad = a.roll_rad;
           how = "aim-aligned, turn " + std::to_string(static_cast<int>(std::lround(a.delta_yaw_rad * kRadToDeg))) +
                 " deg" + (a.fallback ? " (target-facing fallback)" : "");
         }
@@ -140,13 +144,9 @@ std::optional<RobotCommand> Executor::observeSemantic(const ExecutorInput& in) {
     state_ = State::kAlign;
     return RobotCommand{RobotCommand::Kind::kTurn, 0.0, 0.0, pending_->yaw_rad};
   }
+  if (pending_->ask) return adviseAndObserve(in);
   const PendingObservation p = *pending_;
-  pending_.reset();
-  planner_.sectors().retire(target_->object_id, target_->sector);
-  ++visited_semantic_;
-  log(in.t_s, "observed from " + describe(*target_));
-  target_.reset();
-  state_ = State::kPlan;
+  completeObservation(in);
   if (p.tilted) {
     ++postures_;
     RobotCommand c{RobotCommand::Kind::kObserve, in.position_W.x(), in.position_W.y(), in.yaw_rad};
@@ -156,6 +156,66 @@ std::optional<RobotCommand> Executor::observeSemantic(const ExecutorInput& in) {
     return c;
   }
   return RobotCommand{RobotCommand::Kind::kCapture, in.position_W.x(), in.position_W.y(), in.yaw_rad};
+}
+
+void Executor::completeObservation(const ExecutorInput& in) {
+  pending_.reset();
+  planner_.sectors().retire(target_->object_id, target_->sector);
+  ++visited_semantic_;
+  log(in.t_s, "observed from " + describe(*target_));
+  target_.reset();
+  state_ = State::kPlan;
+}
+
+std::optional<RobotCommand> Executor::adviseAndObserve(const ExecutorInput& in) {
+  PendingObservation& p = *pending_;
+  if (!p.captured) {  // the panorama the advisor looks at
+    p.captured = true;
+    return RobotCommand{RobotCommand::Kind::kCapture, in.position_W.x(), in.position_W.y(), in.yaw_rad};
+  }
+  if (!p.asked) {
+    p.asked = true;
+    const PlannerConfig& cfg = planner_.config();
+    ArrivalQuery q;
+    q.t_s = in.t_s;
+    q.position_W = in.position_W;
+    q.yaw_rad = in.yaw_rad;
+    q.map = in.map;
+    q.object = in.objects ? in.objects->find(target_->object_id) : nullptr;
+    q.panorama = in.panorama;
+    q.grid = &cfg.posture;
+    if (q.object != nullptr) {
+      const PostureQuery pq{Vector3d(in.position_W.x(), in.position_W.y(), planner_.robot().lidar_height_m),
+                            target_->yaw_rad, q.object->box()};
+      q.gains = evaluatePostureGrid(*in.map, {&pq, 1}, cfg.posture)[0];
+    }
+    const ArrivalAdvice a = advisor_->advise(q);
+    if (a.ok) {
+      p.queue = a.postures_rad;
+    } else if (q.gains.adopt) {  // no usable advice: the geometric choice of eq. (4)
+      p.queue = {{q.gains.pitch_rad, q.gains.roll_rad}};
+    }
+    log(in.t_s, "arrival advice at " + describe(*target_) + ": " + std::to_string(p.queue.size()) + " postures" +
+                    (a.note.empty() ? "" : " (" + a.note + ")"));
+    if (a.wait_s > 0.0) {
+      RobotCommand w{RobotCommand::Kind::kWait, in.position_W.x(), in.position_W.y(), in.yaw_rad};
+      w.hold_s = a.wait_s;
+      return w;
+    }
+  }
+  if (p.queue.empty()) {
+    completeObservation(in);
+    return std::nullopt;  // nothing to tilt for: plan on
+  }
+  const auto [pitch, roll] = p.queue.front();
+  p.queue.erase(p.queue.begin());
+  if (p.queue.empty()) completeObservation(in);
+  ++postures_;
+  RobotCommand c{RobotCommand::Kind::kObserve, in.position_W.x(), in.position_W.y(), in.yaw_rad};
+  c.pitch_rad = pitch;
+  c.roll_rad = roll;
+  c.hold_s = planner_.robot().posture_hold_s;
+  return c;
 }
 
 std::optional<RobotCommand> Executor::next(const ExecutorInput& in) {
@@ -207,13 +267,18 @@ std::optional<RobotCommand> Executor::next(const ExecutorInput& in) {
 
   // Arrival.
   if (target_ && (in.position_W - target_->position_W).norm() <= options_.arrive_tolerance_m) {
-    if (target_->kind == Viewpoint::Kind::kSemantic) return observeSemantic(in);
-    // Visited: later tours skip it even if some gain is left (unknown space it cannot see
-    // would otherwise keep it first in the tour while the robot stands on it).
-    planner_.exclude(*target_);
-    target_.reset();
-    force = true;
-    why = "arrived";
+    if (target_->kind == Viewpoint::Kind::kSemantic) {
+      if (std::optional<RobotCommand> c = observeSemantic(in)) return c;
+      force = true;  // observed without a posture (arrival advisor): plan on now
+      why = "observed";
+    } else {
+      // Visited: later tours skip it even if some gain is left (unknown space it cannot see
+      // would otherwise keep it first in the tour while the robot stands on it).
+      planner_.exclude(*target_);
+      target_.reset();
+      force = true;
+      why = "arrived";
+    }
   }
 
   const size_t objects_now = in.objects ? in.objects->objects().size() : 0;

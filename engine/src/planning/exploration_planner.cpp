@@ -136,9 +136,13 @@ Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::Obje
     nodes.push_back(v);
   }
 
-  // Semantic viewpoints: the geometric default, best candidate per open sector.
+  // Semantic viewpoints: per object the pruner's keep set where it has a verdict, else
+  // the geometric default, best candidate per open sector (Algorithm 1 line 13).
   candidates_.clear();
+  std::vector<SemanticCandidate> best;
   if (objects != nullptr) {
+    const PruningContext ctx{map, grid_, *objects, sectors_, robot_W, t_s};
+    if (pruner_ != nullptr) pruner_->beginCycle(ctx);
     for (const auto& obj : objects->objects()) {
       if (std::find(config_.target_classes.begin(), config_.target_classes.end(), obj->classId()) ==
           config_.target_classes.end()) {
@@ -146,9 +150,11 @@ Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::Obje
       }
       const std::vector<SemanticCandidate> c = candidate_cache_.candidates(map, grid_, field, *obj, config_.semantic, t_s);
       candidates_.insert(candidates_.end(), c.begin(), c.end());
+      const std::optional<std::vector<int>> kept = pruner_ ? pruner_->keep(ctx, *obj, c) : std::nullopt;
+      const std::vector<SemanticCandidate> chosen = kept ? keptCandidates(c, *kept, sectors_) : bestPerSector(c, sectors_);
+      best.insert(best.end(), chosen.begin(), chosen.end());
     }
   }
-  std::vector<SemanticCandidate> best = bestPerSector(candidates_, sectors_);
   std::stable_sort(best.begin(), best.end(),
                    [&](const auto& a, const auto& b) { return field.cost(a.cell) < field.cost(b.cell); });
   if (static_cast<int>(best.size()) > config_.max_semantic_viewpoints) {

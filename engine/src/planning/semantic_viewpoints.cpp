@@ -1,5 +1,7 @@
 #include "pose/planning/semantic_viewpoints.hpp"
 
+#include "pose/planning/viewpoint_pruner.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -15,6 +17,7 @@ std::vector<SemanticCandidate> sectorCandidates(uint32_t object_id, const Vector
     for (double d : o.standoffs_m) {
       SemanticCandidate v;
       v.object_id = object_id;
+      v.id = static_cast<int>(out.size()) + 1;
       v.sector = s;
       v.standoff_m = d;
       v.position_W = c.head<2>() + d * dir;
@@ -134,6 +137,16 @@ std::vector<SemanticCandidate> bestPerSector(const std::vector<SemanticCandidate
     } else if (v.score_px2 > it->score_px2) {
       *it = v;
     }
+  }
+  return out;
+}
+
+std::vector<SemanticCandidate> keptCandidates(const std::vector<SemanticCandidate>& candidates,
+                                              const std::vector<int>& kept, const SectorBook& book) {
+  std::vector<SemanticCandidate> out;
+  for (const SemanticCandidate& v : candidates) {
+    if (book.retired(v.object_id, v.sector)) continue;
+    if (std::find(kept.begin(), kept.end(), v.id) != kept.end()) out.push_back(v);
   }
   return out;
 }

@@ -52,6 +52,8 @@ std::vector<map::VoxelKey> ObjectModel::integrate(const sensors::Detection& d, c
     s.key_frame.t_s = t_s;
     s.key_frame.roi = d.mask_box & cv::Rect(0, 0, rgb.cols, rgb.rows);
     s.key_frame.crop = s.key_frame.roi.area() > 0 ? rgb(s.key_frame.roi).clone() : cv::Mat();
+    s.key_frame.mask = cv::Mat();
+    if (!s.key_frame.crop.empty() && !d.mask.empty() && s.key_frame.roi == d.mask_box) s.key_frame.mask = d.mask.clone();
   }
   return added;
 }

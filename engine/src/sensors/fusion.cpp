@@ -50,7 +50,10 @@ FusionResult fuseScan(const LidarScan& scan, const CameraModel& camera, const cv
     }
   }
   for (size_t i = 0; i < r.detections.size(); ++i) {
-    if (r.detections[i].mask_pixels > 0) r.detections[i].mask_box = cv::Rect(lo[i], hi[i] + cv::Point(1, 1));
+    Detection& d = r.detections[i];
+    if (d.mask_pixels == 0) continue;
+    d.mask_box = cv::Rect(lo[i], hi[i] + cv::Point(1, 1));
+    d.mask = instance(d.mask_box) == d.mask_id;  // 255 inside the mask
   }
 
   // Project: registered depth image (nearest return per pixel) and per-point pixel.

@@ -191,6 +191,8 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
 
   tsl::robin_set<uint64_t, map::PackedBlockHash> touched_since_view;  // blocks changed since the last next()
   bool capture_only = false;  // the observation in progress is a level capture, not a posture
+  sensors::CameraFrame last_frame;
+  bool have_frame = false;
   auto scanAt = [&](const SpotState& s, double ts, bool observation) {
     auto t0 = Clock::now();
     const sensors::LidarScan scan = lidar.simulate(world.scene, s.lidarPose(spot), o.seed, r.scans);
@@ -210,6 +212,8 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
     r.points += scan.points_W.size();
     if (camera && (observation || (semantic && ts >= next_camera_t - 1e-9))) {
       const sensors::CameraFrame frame = cameraFrame(s, scan, ts);
+      last_frame = frame;  // shares the pixels
+      have_frame = true;
       if (observation && hooks.on_observation && !capture_only) hooks.on_observation(frame, r.n_post - 1);
     }
   };
@@ -258,8 +262,8 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
   bool blocked = false;
   const bool stop_at_collisions = source.reportsCollisions();
   while (!stop) {
-    MissionView view{t, state, r.map.get(), r.objects.get(), {}, blocked, coverage.objectCoverage(),
-                     coverage.sceneCoverage()};
+    MissionView view{t, state, r.map.get(), r.objects.get(), have_frame ? &last_frame : nullptr, {}, blocked,
+                     coverage.objectCoverage(), coverage.sceneCoverage()};
     view.touched_blocks.assign(touched_since_view.begin(), touched_since_view.end());
     std::sort(view.touched_blocks.begin(), view.touched_blocks.end());
     touched_since_view.clear();
@@ -284,6 +288,9 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
       case TourStep::Kind::kMoveBack: segs = kin.driveTo(state, step->x_m, step->y_m, true); break;
       case TourStep::Kind::kTurn: segs = kin.turnTo(state, step->yaw_rad); break;
       case TourStep::Kind::kObserve: segs = kin.observe(state, step->pitch_rad, step->roll_rad, step->hold_s); break;
+      case TourStep::Kind::kWait:
+        segs = {MotionSegment{MotionSegment::Kind::kDrive, state, state, std::max(0.0, step->hold_s)}};
+        break;
       case TourStep::Kind::kCapture:
         capture_only = true;
         scanAt(state, t, true);
@@ -323,6 +330,12 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
   r.l_eff_m = r.timeseries[k].dist_m;
   r.n_post = r.timeseries[k].n_post;
   r.auc_o_own = areaUnderCoverage(r.timeseries, r.t_eff_s);
+  r.vlm = source.vlm();
+  if (r.vlm) {  // tokens of the calls answered by t_eff
+    for (const auto& [ts, k_tokens] : r.vlm->tokens_k_at) {
+      if (ts <= r.t_eff_s + 1e-9) r.tokens_k = k_tokens;
+    }
+  }
   for (size_t i = 0; i < truth.targets.size(); ++i) r.target_coverage.push_back(coverage.objectCoverage(i));
   r.wall_s = since(wall0);
   return r;

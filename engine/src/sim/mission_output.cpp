@@ -50,6 +50,19 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
   j["c_o"] = r.c_o;
   j["c_s"] = r.c_s;
   j["tokens_k"] = r.tokens_k;
+  if (r.vlm) {
+    j["vlm"] = {{"provider", r.vlm->provider},
+                {"provider_is_model", r.vlm->provider_is_model},
+                {"note", r.vlm->provider_is_model ? "verdicts from a model"
+                                                  : "verdicts from the offline rule-based provider, not a model"},
+                {"sessions", r.vlm->sessions},
+                {"consults", r.vlm->consults},
+                {"heartbeats", r.vlm->heartbeats},
+                {"arrivals", r.vlm->arrivals},
+                {"failed_calls", r.vlm->failures},
+                {"tokens_estimated", r.vlm->tokens_estimated},
+                {"tokens_k_total", r.vlm->tokens_k_at.empty() ? 0.0 : r.vlm->tokens_k_at.back().second}};
+  }
   j["auc_o_own"] = r.auc_o_own;
   nlohmann::ordered_json targets = nlohmann::ordered_json::array();
   for (size_t i = 0; i < truth.targets.size(); ++i) {

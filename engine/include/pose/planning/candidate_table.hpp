@@ -14,6 +14,7 @@ namespace pose::planning {
 /// scores, and whether its sector is still open.
 struct CandidateRow {
   uint32_t object_id = 0;
+  int id = 0;  ///< SemanticCandidate::id
   int sector = 0;
   double standoff_m = 0.0;
   /// Per pitch of Θ (PostureGridOptions order): the height (m) where the band's upper edge

@@ -22,6 +22,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "pose/planning/exploration_planner.hpp"
 
 namespace pose::planning {
@@ -33,10 +35,37 @@ struct RobotCommand {
     kTurn,      ///< turn in place to yaw
     kCapture,   ///< level observation: one scan and one camera frame, no posture
     kObserve,   ///< tilt to (pitch, roll), hold, return level: a posture (counts in N_post)
+    kWait,      ///< stand still for hold_s (waiting on a reply), sensors running
   };
   Kind kind = Kind::kMove;
   double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;
-  double pitch_rad = 0.0, roll_rad = 0.0, hold_s = 0.0;  ///< kObserve
+  double pitch_rad = 0.0, roll_rad = 0.0, hold_s = 0.0;  ///< kObserve; kWait: hold_s only
+};
+
+/// What an arrival advisor is told at a semantic viewpoint (vlm-at-arrival).
+struct ArrivalQuery {
+  double t_s = 0.0;
+  Vector2d position_W = Vector2d::Zero();
+  double yaw_rad = 0.0;
+  const map::OccupancyMap* map = nullptr;
+  const semantic::ObjectModel* object = nullptr;
+  const cv::Mat* panorama = nullptr;  ///< the frame captured on arrival (BGR), may be null
+  const PostureGridOptions* grid = nullptr;
+  PostureGains gains;                 ///< eq. (4) over the grid at this viewpoint
+};
+
+struct ArrivalAdvice {
+  bool ok = false;                                       ///< false: the executor uses eq. (4)
+  std::vector<std::pair<double, double>> postures_rad;   ///< (pitch, roll) to take, in order
+  double wait_s = 0.0;                                   ///< how long the robot waits for it
+  std::string note;                                      ///< for the event log
+};
+
+/// Chooses the postures at a semantic viewpoint on arrival (the vlm-at-arrival baseline).
+class ArrivalAdvisor {
+ public:
+  virtual ~ArrivalAdvisor() = default;
+  virtual ArrivalAdvice advise(const ArrivalQuery& query) = 0;
 };
 
 struct ExecutorOptions {
@@ -57,6 +86,7 @@ struct ExecutorInput {
   double yaw_rad = 0.0;
   const map::OccupancyMap* map = nullptr;
   const semantic::ObjectMap* objects = nullptr;  ///< may be null
+  const cv::Mat* panorama = nullptr;             ///< latest camera frame (BGR), may be null
   std::span<const uint64_t> touched_blocks;      ///< map blocks changed since the last call
   bool blocked = false;                          ///< the last command was cut short by a collision
 };
@@ -83,6 +113,10 @@ class Executor {
   const std::vector<double>& cycleTimesMs() const { return cycle_ms_; }
   const Plan& lastPlan() const { return last_plan_; }
   const std::optional<Viewpoint>& target() const { return target_; }
+  /// On arrival at a semantic viewpoint: capture, ask `advisor` (waiting for its reply),
+  /// then take the postures it names, facing the object (null: eq. (4) per PostureMode).
+  /// Not owned.
+  void setArrivalAdvisor(ArrivalAdvisor* advisor) { advisor_ = advisor; }
   ExplorationPlanner& planner() { return planner_; }
   const ExplorationPlanner& planner() const { return planner_; }
   size_t visitedSemanticViewpoints() const { return visited_semantic_; }
@@ -101,7 +135,13 @@ class Executor {
   struct PendingObservation {
     double yaw_rad = 0.0, pitch_rad = 0.0, roll_rad = 0.0;
     bool tilted = false;
+    // Arrival advisor: capture, ask, then the advised postures one by one.
+    bool ask = false, captured = false, asked = false;
+    std::vector<std::pair<double, double>> queue;
   };
+  std::optional<RobotCommand> adviseAndObserve(const ExecutorInput& in);
+  void completeObservation(const ExecutorInput& in);
+  ArrivalAdvisor* advisor_ = nullptr;
   std::optional<PendingObservation> pending_;
   ExplorationPlanner planner_;
   ExecutorOptions options_;

@@ -19,6 +19,7 @@
 #include "pose/planning/posture.hpp"
 #include "pose/planning/semantic_viewpoints.hpp"
 #include "pose/planning/traversability.hpp"
+#include "pose/planning/viewpoint_pruner.hpp"
 #include "pose/semantic/object_map.hpp"
 
 namespace pose::planning {
@@ -112,6 +113,11 @@ class ExplorationPlanner {
   /// one retires its sector, an exploration one bars candidates within 1 m of it.
   void exclude(const Viewpoint& v);
 
+  /// Semantic viewpoints per object come from `pruner` (its keep set, or the geometric
+  /// default where it has no verdict); null (default): the geometric default throughout.
+  /// Not owned; must outlive the planner's plan() calls.
+  void setPruner(ViewpointPruner* pruner) { pruner_ = pruner; }
+
   SectorBook& sectors() { return sectors_; }
   const SectorBook& sectors() const { return sectors_; }
   const TraversabilityGrid& grid() const { return grid_; }
@@ -133,6 +139,7 @@ class ExplorationPlanner {
   std::vector<SemanticCandidate> candidates_;
   CandidateCache candidate_cache_;
   std::vector<Vector2d> excluded_positions_;
+  ViewpointPruner* pruner_ = nullptr;
 };
 
 /// True when POSE_PLANNER_PROFILE is set: cycle time splits and events go to stderr.

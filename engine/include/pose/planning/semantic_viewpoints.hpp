@@ -41,6 +41,9 @@ struct SemanticViewpointOptions {
 
 struct SemanticCandidate {
   uint32_t object_id = 0;
+  /// Stable number within the object, 1-based: sector · |D| + standoff index + 1 (the ids a
+  /// VLM verdict keeps; the same candidate keeps its id in every cycle).
+  int id = 0;
   int sector = 0;
   double standoff_m = 0.0;
   Vector2d position_W = Vector2d::Zero();

@@ -21,6 +21,7 @@ namespace pose::semantic {
 struct KeyFrame {
   cv::Mat crop;      ///< RGB crop of the mask's bounding box (BGR)
   cv::Rect roi;      ///< where the crop lies in the frame
+  cv::Mat mask;      ///< CV_8UC1 over the crop: 255 on the object's mask (may be empty)
   Isometry3d T_W_C = Isometry3d::Identity();
   double t_s = 0.0;
   int mask_pixels = 0;

@@ -44,6 +44,7 @@ struct Detection {
   std::vector<Vector3f> points_W;
   int mask_pixels = 0;   ///< mask area (px); the panoramic area S of the paper's units
   cv::Rect mask_box;     ///< bounding box of the mask in the image
+  cv::Mat mask;          ///< CV_8UC1 over mask_box: 255 on the mask's pixels
 };
 
 /// Where every point and mask went. Nothing is dropped silently.

@@ -12,6 +12,7 @@
 /// up to t_eff.
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -79,7 +80,8 @@ struct MissionResult {
   double t_end_s = 0.0;    ///< simulated time when the loop stopped
   double t_eff_s = 0.0, l_eff_m = 0.0, c_o = 0.0, c_s = 0.0, auc_o_own = 0.0;
   int n_post = 0;
-  double tokens_k = 0.0;   ///< VLM tokens (thousands); none for scripted tours
+  double tokens_k = 0.0;   ///< VLM tokens (thousands) of the calls answered by t_eff
+  std::optional<VlmReport> vlm;  ///< the source's VLM use (null: it uses none)
   std::vector<TimeSample> timeseries;  ///< up to t_end
   std::vector<SpotState> path;         ///< state at every scan
   std::vector<ExecutedPosture> postures;

@@ -22,13 +22,17 @@ class OccupancyMap;
 namespace pose::semantic {
 class ObjectMap;
 }
+namespace pose::sensors {
+struct CameraFrame;
+}
 
 namespace pose::sim {
 
 struct TourStep {
   /// kMoveBack walks backwards to (x, y) (recovery); kCapture takes a level observation —
-  /// one scan and one camera frame where the robot stands, no posture (not in N_post).
-  enum class Kind { kMove, kTurn, kObserve, kMoveBack, kCapture };
+  /// one scan and one camera frame where the robot stands, no posture (not in N_post);
+  /// kWait stands still for hold_s, sensors running (waiting on a VLM reply).
+  enum class Kind { kMove, kTurn, kObserve, kMoveBack, kCapture, kWait };
   Kind kind = Kind::kMove;
   double x_m = 0.0, y_m = 0.0;  ///< kMove / kMoveBack target
   double yaw_rad = 0.0;         ///< kTurn heading
@@ -41,12 +45,23 @@ struct MissionView {
   SpotState state;
   const map::OccupancyMap* map = nullptr;
   const semantic::ObjectMap* objects = nullptr;  ///< null without semantic mapping
+  const sensors::CameraFrame* last_frame = nullptr;  ///< the latest camera frame, null before the first
   /// Map blocks (packed indices) that scans changed since the previous next() call.
   std::vector<uint64_t> touched_blocks;
   /// The previous step was cut short because Spot's footprint would have hit the scene
   /// (only for sources that reportsCollisions()).
   bool blocked = false;
   double object_coverage = 0.0, scene_coverage = 0.0;
+};
+
+/// What a source's VLM use amounts to (metrics.json "vlm").
+struct VlmReport {
+  std::string provider;
+  bool provider_is_model = false;  ///< false: the offline rules decided
+  size_t sessions = 0, consults = 0, heartbeats = 0, arrivals = 0, failures = 0;
+  bool tokens_estimated = true;
+  /// (time of the reply, cumulative tokens in thousands) after every call.
+  std::vector<std::pair<double, double>> tokens_k_at;
 };
 
 class TourSource {
@@ -69,6 +84,8 @@ class TourSource {
   virtual std::vector<std::pair<double, std::string>> events() const { return {}; }
   /// Wall-clock time of each planning cycle, ms (metrics.json compute.planner).
   virtual std::vector<double> cycleTimesMs() const { return {}; }
+  /// VLM calls made, if the source uses a VLM.
+  virtual std::optional<VlmReport> vlm() const { return std::nullopt; }
 };
 
 /// Replays a fixed list of steps.

@@ -1,0 +1,179 @@
+// The methods with VLM use (pose, vlm-at-arrival) in simulated missions: with the offline
+// provider by default, through a loopback Chat Completions server, and deterministically.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "pose/methods/methods.hpp"
+#include "pose/sim/mission_output.hpp"
+#include "vlm/loopback_server.hpp"
+
+#include "common/sim_worlds.hpp"
+namespace pose::methods {
+namespace {
+
+using pose::test::oneTargetWorld;
+
+namespace fs = std::filesystem;
+
+
+fs::path tmpDir(const std::string& name) {
+  const char* base = std::getenv("POSE_TEST_TMP");
+  const fs::path d = fs::path(base ? base : "/tmp") / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+struct MethodRun {
+  sim::MissionResult result;
+  std::unique_ptr<PlannerTour> tour;
+  std::string metrics;  ///< metrics.json without compute
+};
+
+MethodRun runWith(const std::string& method, const sim::SimWorld& world, const RunSettings& settings, uint64_t seed = 1,
+            double time_limit_s = 1200.0) {
+  const sim::SpotParams spot = sim::SpotParams::forProfile(world.spec.profile);
+  const sim::GroundTruth truth = sim::buildGroundTruth(world, spot, {});
+  sim::MissionOptions o;
+  o.seed = seed;
+  o.time_limit_s = time_limit_s;
+  MethodRun run;
+  run.tour = makePlannerTour(method, world, spot, seed, settings, /*use_environment=*/false);
+  run.result = sim::runMission(world, truth, spot, *run.tour, o);
+  nlohmann::json j = nlohmann::json::parse(sim::metricsJson(run.result, truth));
+  j.erase("compute");
+  run.metrics = j.dump();
+  return run;
+}
+
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(PoseMethod, OfflineVerdictsPruneVisitsAndEveryCallIsSaved) {
+  const sim::SimWorld world = oneTargetWorld();
+  RunSettings settings;
+  settings.out_dir = tmpDir("pose_offline").string();
+  const MethodRun pose = runWith("pose", world, settings);
+  const MethodRun no_pruning = runWith("pose-wo-vp", world, {});
+  const sim::MissionResult& r = pose.result;
+  EXPECT_TRUE(r.finished) << r.end_reason;
+  EXPECT_GE(r.c_s, 0.90);
+  ASSERT_TRUE(r.vlm);
+  EXPECT_FALSE(r.vlm->provider_is_model);
+  EXPECT_NE(r.vlm->provider.find("not a model"), std::string::npos);
+  EXPECT_GE(r.vlm->consults, 1u);
+  EXPECT_EQ(r.vlm->failures, 0u);
+  EXPECT_GT(r.tokens_k, 0.0);
+  EXPECT_TRUE(r.vlm->tokens_estimated);
+  EXPECT_LT(pose.tour->executor().visitedSemanticViewpoints(), no_pruning.tour->executor().visitedSemanticViewpoints());
+  const nlohmann::json m = nlohmann::json::parse(pose.metrics);
+  EXPECT_NE(m["vlm"]["note"].get<std::string>().find("offline rule-based provider, not a model"), std::string::npos);
+
+  // The run folder holds every call: prompt, images, reply.
+  const fs::path vlm_dir = fs::path(settings.out_dir) / "vlm";
+  std::ifstream index(vlm_dir / "calls.jsonl");
+  std::string line;
+  size_t calls = 0;
+  bool saw_consult = false;
+  while (std::getline(index, line)) {
+    ++calls;
+    const nlohmann::json c = nlohmann::json::parse(line);
+    const fs::path dir = vlm_dir / c["call"].get<std::string>();
+    ASSERT_TRUE(fs::exists(dir / "prompt.txt")) << dir;
+    ASSERT_TRUE(fs::exists(dir / "reply.json")) << dir;
+    for (const auto& im : c["images"]) {
+      const cv::Mat img = cv::imread((dir / im["file"].get<std::string>()).string(), cv::IMREAD_COLOR);
+      ASSERT_FALSE(img.empty()) << im;
+      EXPECT_EQ(img.cols, im["width"].get<int>());
+      EXPECT_EQ(img.rows, im["height"].get<int>());
+      const std::string file = im["file"];
+      if (file == "map_crop.png") {
+        EXPECT_LE(std::max(img.cols, img.rows), 512);
+      } else if (file.rfind("sector_", 0) == 0) {
+        EXPECT_EQ(std::max(img.cols, img.rows), 256);
+      }
+    }
+    if (c["kind"] == "consult") {
+      saw_consult = true;
+      EXPECT_LE(c["images"].size(), 4u);  // the map crop and up to three sector images
+      const std::string prompt = readFile(dir / "prompt.txt");
+      for (const char* field : {"## Sensor geometry", "class 'machine'", "Mapped history", "## Sector observation states",
+                                "## Previous consults", "## Candidate table", "reach at pitch -30", "Guardrail",
+                                "\"keep\""}) {
+        EXPECT_NE(prompt.find(field), std::string::npos) << field << " missing from " << dir;
+      }
+    }
+  }
+  EXPECT_TRUE(saw_consult);
+  // Every answered call is saved; a session may have one call still out when the run ends.
+  EXPECT_LE(calls, r.vlm->consults + r.vlm->heartbeats);
+  EXPECT_GE(calls + r.vlm->sessions, r.vlm->consults + r.vlm->heartbeats);
+}
+
+TEST(PoseMethod, SameSeedSameMission) {
+  const sim::SimWorld world = oneTargetWorld();
+  EXPECT_EQ(runWith("pose", world, {}, 3, 150.0).metrics, runWith("pose", world, {}, 3, 150.0).metrics);
+}
+
+TEST(VlmAtArrival, AsksOnEveryArrivalAndWaitsForTheReply) {
+  const sim::SimWorld world = oneTargetWorld();
+  const MethodRun run = runWith("vlm-at-arrival", world, {});
+  const sim::MissionResult& r = run.result;
+  EXPECT_GE(r.c_s, 0.90);
+  ASSERT_TRUE(r.vlm);
+  EXPECT_EQ(r.vlm->arrivals, run.tour->executor().visitedSemanticViewpoints());
+  EXPECT_GT(r.vlm->arrivals, 0u);
+  EXPECT_GT(r.tokens_k, 0.0);
+  EXPECT_GT(r.n_post, 0);  // the offline rules pick the posture of highest gain
+  bool waited = false;
+  for (const auto& e : r.events) waited |= e.second.find("arrival advice") != std::string::npos;
+  EXPECT_TRUE(waited);
+}
+
+TEST(PoseMethod, KeepsExploringWhenTheEndpointFails) {
+  vlm::test::LoopbackServer server(
+      [](const httplib::Request&) { return vlm::test::Response{500, R"({"error": "down"})"}; });
+  const sim::SimWorld world = oneTargetWorld();
+  RunSettings settings;
+  settings.provider.kind = "openai";
+  settings.provider.http.base_url = server.baseUrl();
+  const MethodRun run = runWith("pose", world, settings);
+  EXPECT_GE(run.result.c_s, 0.90);  // fallback: the geometric default, every sector
+  ASSERT_TRUE(run.result.vlm);
+  EXPECT_GT(run.result.vlm->failures, 0u);
+  EXPECT_GT(server.requests(), 0);
+  const MethodRun geometric = runWith("pose-wo-vp", world, {});
+  EXPECT_EQ(run.tour->executor().visitedSemanticViewpoints(), geometric.tour->executor().visitedSemanticViewpoints());
+}
+
+TEST(PoseMethod, ModelVerdictsThroughTheEndpointAreFollowed) {
+  // A "model" that declares every object done at once: no semantic viewpoint is visited.
+  vlm::test::LoopbackServer server([](const httplib::Request& req) {
+    const bool heartbeat = req.body.find("\"heartbeat\"") != std::string::npos;
+    return vlm::test::Response{200, vlm::test::chatReply(heartbeat ? R"({"status": "ok", "reason": "fine"})"
+                                                                   : R"({"keep": [], "confidence": 0.9, "reason": "seen enough", "done": true})")};
+  });
+  const sim::SimWorld world = oneTargetWorld();
+  RunSettings settings;
+  settings.provider.kind = "openai";
+  settings.provider.http.base_url = server.baseUrl();
+  const MethodRun run = runWith("pose", world, settings, 1, 300.0);
+  ASSERT_TRUE(run.result.vlm);
+  EXPECT_TRUE(run.result.vlm->provider_is_model);
+  EXPECT_FALSE(run.result.vlm->tokens_estimated);  // the server reported usage
+  EXPECT_EQ(run.result.vlm->failures, 0u);
+  EXPECT_LE(run.tour->executor().visitedSemanticViewpoints(), 1u);  // before the first reply at most
+}
+
+}  // namespace
+}  // namespace pose::methods
