@@ -2,7 +2,8 @@
 # POSE launcher: install missing packages -> configure -> build -> run a verb.
 #   ./pose.sh demo    the main job (writes out/demo/)
 #   ./pose.sh test    build and run every test with ctest
-#   ./pose.sh bench   build and run the microbenchmarks
+#   ./pose.sh bench   the paper's benchmark suite (pose bench --suite paper; writes out/bench/)
+#   ./pose.sh microbench  build and run the microbenchmarks
 #   ./pose.sh build   only set up and build
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -37,7 +38,10 @@ case "$verb" in
     ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" "$@" ;;
   bench)
     setup_and_build
+    "$build_dir/bin/pose" bench --suite paper --runs 6 --jobs 2 --out "$root/out/bench" "$@" ;;
+  microbench)
+    setup_and_build
     "$build_dir/bin/pose_microbench" "$@" ;;
   *)
-    echo "usage: ./pose.sh {demo|test|bench|build} [args...]" >&2; exit 2 ;;
+    echo "usage: ./pose.sh {demo|test|bench|microbench|build} [args...]" >&2; exit 2 ;;
 esac

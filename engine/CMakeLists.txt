@@ -76,6 +76,11 @@ pose_add_module(methods
   SOURCES src/methods/methods.cpp
   PUBLIC_DEPS pose::planning pose::sim pose::vlm)
 
+pose_add_module(eval
+  SOURCES src/eval/suite.cpp
+  PUBLIC_DEPS pose::core
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
 # Umbrella target: link this to get the whole engine.
 add_library(pose_engine INTERFACE)
 add_library(pose::engine ALIAS pose_engine)

@@ -17,6 +17,8 @@ packages=(
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   # VLM sessions: the OpenAI-compatible client, and loopback test servers
   libcurl4-openssl-dev libcpp-httplib-dev
+  # the benchmark suite's figures (run with /usr/bin/python3)
+  python3-matplotlib
   # tests and benchmarks (OctoMap is a peer in tests and benchmarks only)
   libgtest-dev libgmock-dev libbenchmark-dev liboctomap-dev
 )

@@ -40,3 +40,9 @@ pose_add_test(pose_methods_vlm_test
 pose_add_test(pose_vlm_test
   SOURCES vlm/verdict_test.cpp vlm/session_test.cpp vlm/http_provider_test.cpp vlm/inputs_test.cpp
   DEPS pose::vlm nlohmann_json::nlohmann_json opencv_imgcodecs PkgConfig::HTTPLIB)
+pose_add_test(pose_eval_test
+  SOURCES eval/suite_test.cpp
+  DEPS pose::eval nlohmann_json::nlohmann_json)
+# The end-to-end suite test drives the `pose` binary.
+add_dependencies(pose_eval_test pose)
+target_compile_definitions(pose_eval_test PRIVATE POSE_BINARY="$<TARGET_FILE:pose>")

@@ -43,6 +43,9 @@ int runSimWith(const SimArgs& args);
 /// `pose sim`: mission in a simulated scene → metrics.json, CSV, PNG, PLY.
 CommandRunner addSimCommand(CLI::App& app);
 
+/// `pose bench --suite paper`: the paper's experiment → tables, figures, report.
+CommandRunner addBenchCommand(CLI::App& app);
+
 /// `pose tsp FILE`: TSPLIB instance → tour solver → length (or one JSON line).
 CommandRunner addTspCommand(CLI::App& app);
 

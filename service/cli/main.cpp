@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   const pose::cli::CommandRunner tsp = pose::cli::addTspCommand(app);
   const pose::cli::CommandRunner sim = pose::cli::addSimCommand(app);
   const pose::cli::CommandRunner room_demo = pose::cli::addRoomDemoCommand(app);
+  const pose::cli::CommandRunner bench = pose::cli::addBenchCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("tsp")) return tsp();
     if (app.got_subcommand("sim")) return sim();
     if (app.got_subcommand("room-demo")) return room_demo();
+    if (app.got_subcommand("bench")) return bench();
   } catch (const pose::Error& e) {
     std::fprintf(stderr, "pose: error: %s\n", e.what());
     return 1;

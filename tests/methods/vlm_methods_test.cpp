@@ -14,6 +14,7 @@
 #include "vlm/loopback_server.hpp"
 
 #include "common/sim_worlds.hpp"
+#include "common/test_tmp.hpp"
 namespace pose::methods {
 namespace {
 
@@ -22,13 +23,7 @@ using pose::test::oneTargetWorld;
 namespace fs = std::filesystem;
 
 
-fs::path tmpDir(const std::string& name) {
-  const char* base = std::getenv("POSE_TEST_TMP");
-  const fs::path d = fs::path(base ? base : "/tmp") / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path tmpDir(const std::string& name) { return test::freshTmpDir(name); }
 
 struct MethodRun {
   sim::MissionResult result;

@@ -148,6 +148,35 @@ void writeTopDownPng(const MissionResult& r, const SimWorld& world, const std::f
   if (!cv::imwrite(path.string(), img)) throw IoError("cannot write '" + path.string() + "'");
 }
 
+std::string trajectoryJson(const MissionResult& r, const SimWorld& world) {
+  nlohmann::ordered_json j;
+  j["scene"] = r.scene;
+  j["size_m"] = {world.spec.size_m.x(), world.spec.size_m.y()};
+  nlohmann::ordered_json objects = nlohmann::ordered_json::array();
+  for (const ObjectSpec& o : world.spec.objects) {
+    const raycast::TriangleMesh mesh = o.worldMesh();
+    if (mesh.vertices.empty()) continue;
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e18), hi = Eigen::Vector2d::Constant(-1e18);
+    for (const Vector3f& v : mesh.vertices) {
+      lo = lo.cwiseMin(v.head<2>().cast<double>());
+      hi = hi.cwiseMax(v.head<2>().cast<double>());
+    }
+    objects.push_back({{"name", o.name}, {"class", o.semantic_class}, {"target", o.target},
+                       {"min", {lo.x(), lo.y()}}, {"max", {hi.x(), hi.y()}}});
+  }
+  j["objects"] = objects;
+  nlohmann::ordered_json path = nlohmann::ordered_json::array();
+  for (const SpotState& s : r.path) path.push_back({s.x_m, s.y_m});
+  j["path"] = path;
+  nlohmann::ordered_json postures = nlohmann::ordered_json::array();
+  for (const ExecutedPosture& p : r.postures) {
+    postures.push_back({{"t", p.t_s}, {"x", p.state.x_m}, {"y", p.state.y_m}, {"yaw", p.state.yaw_rad},
+                        {"pitch", p.state.pitch_rad}, {"roll", p.state.roll_rad}});
+  }
+  j["postures"] = postures;
+  return j.dump();
+}
+
 void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const GroundTruth& truth,
                          const std::filesystem::path& dir) {
   std::filesystem::create_directories(dir);
@@ -159,6 +188,7 @@ void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const Gr
   }
   writeText(dir / "timeseries.csv", csv.str());
   writeTopDownPng(r, world, dir / "topdown.png");
+  writeText(dir / "trajectory.json", trajectoryJson(r, world));
   if (r.objects) {
     writeText(dir / "objects.json", semantic::objectsJson(*r.objects, world.class_names));
     semantic::writeObjectClouds(*r.objects, dir / "objects");

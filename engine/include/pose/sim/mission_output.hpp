@@ -26,6 +26,10 @@ void writeTopDownPng(const MissionResult& r, const SimWorld& world, const std::f
                      double px_per_m = 10.0);
 /// Writes metrics.json, timeseries.csv, topdown.png, occupied_voxels.ply and, with
 /// semantic mapping, objects.json and objects.{ply,pcd} into `dir`.
+/// The scene's object footprints (axis-aligned, world frame), the path (x, y at every scan)
+/// and the executed postures, for trajectory figures (trajectory.json).
+std::string trajectoryJson(const MissionResult& r, const SimWorld& world);
+
 void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const GroundTruth& truth,
                          const std::filesystem::path& dir);
 
