@@ -191,11 +191,12 @@ int runBench(BenchArgs a) {
   if (records.empty()) throw Error("pose bench: no finished run to aggregate");
   const std::string paper_path = std::string(POSE_SOURCE_DIR) + "/bench/paper/paper_results.json";
   const std::string paper_text = readAll(paper_path);
-  std::string table1_paper, table2_paper, source;
+  std::string table1_paper, table2_paper, shop_paper, source;
   if (!paper_text.empty()) {
     const auto p = nlohmann::json::parse(paper_text);
     table1_paper = p["table1"].dump();
     table2_paper = p["table2"].dump();
+    shop_paper = p["machine_shop"].dump();
     source = p["source"].get<std::string>();
   }
   std::vector<eval::SceneSummary> scenes;  // in the order asked, by the name the runs report
@@ -223,6 +224,10 @@ int runBench(BenchArgs a) {
   write(out / "table2.md", eval::tableMarkdown("Table II: ablation", scenes, t2, m2, table2_paper, source));
   write(out / "table2.json", eval::tableJson("Table II: ablation", scenes, t2, m2, table2_paper));
   write(out / "suite.json", eval::suiteJson(scenes, records));
+  if (std::find(scene_names.begin(), scene_names.end(), "machine_shop") != scene_names.end()) {
+    write(out / "machine_shop.md", eval::singleRunMarkdown("machine_shop", records, shop_paper));
+    std::printf("%s\n", readAll(out / "machine_shop.md").c_str());
+  }
   {
     std::ostringstream f;
     f << "{\"runs_total\": " << total << ", \"runs_this_call\": " << done << ", \"wall_s_this_call\": " << wall_s

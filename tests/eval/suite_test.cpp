@@ -77,6 +77,20 @@ TEST(SuiteAggregation, CommonHorizonHeldCoverageAndSampleStd) {
   EXPECT_NE(tableMarkdown("t", {s}, {"a", "b"}, {"auc_o"}, paper, "src").find(" / 0.30 (+0.0"), std::string::npos);
 }
 
+TEST(SuiteAggregation, SingleRunsBesideTheRealRobotRun) {
+  const fs::path d = tmpDir("suite_shop");
+  const fs::path m = writeRun(d / "r", "pose", 1, 200, 230, 0.004);
+  json j = json::parse(std::ifstream(m));
+  j["scene"] = "machine_shop";
+  j["targets"] = {{{"name", "lathe"}, {"coverage_at_end", 0.8}}, {{"name", "saw"}, {"coverage_at_end", 0.3}}};
+  std::ofstream(m) << j.dump();
+  const std::string md = singleRunMarkdown("machine_shop", {loadRun(m.string())},
+                                           R"({"pose": {"t_eff_s": 209.7, "l_eff_m": 44.9, "n_post": 5, "targets_reconstructed": 5}})");
+  EXPECT_NE(md.find("| pose seed 1 | 200.0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("1 of 2"), std::string::npos) << md;  // the saw is below half its surface
+  EXPECT_NE(md.find("| paper (pose, real robot) | 209.7 | 44.9 | 5 |"), std::string::npos) << md;
+}
+
 TEST(SuiteAggregation, BadRunFilesAreNamed) {
   const fs::path d = tmpDir("suite_bad");
   std::ofstream(d / "metrics.json") << R"({"scene": "hall", "method": "a"})";

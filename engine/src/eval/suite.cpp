@@ -133,6 +133,9 @@ RunRecord loadRun(const std::string& path) {
     r.c_s = field("c_s").get<double>();
     r.tokens_k = field("tokens_k").get<double>();
     r.uses_vlm = j.contains("vlm");
+    if (j.contains("targets")) {
+      for (const json& t : j["targets"]) r.target_coverage.emplace_back(t.at("name").get<std::string>(), t.at("coverage_at_end").get<double>());
+    }
     for (const json& s : field("timeseries")) {
       r.t_s.push_back(s.at("t").get<double>());
       r.c_o_t.push_back(s.at("c_o").get<double>());
@@ -336,6 +339,33 @@ std::string tableJson(const std::string& title, const std::vector<SceneSummary>&
   }
   out["scenes"] = sj;
   return out.dump(2);
+}
+
+std::string singleRunMarkdown(const std::string& scene, const std::vector<RunRecord>& runs,
+                              const std::string& paper_entry, double share) {
+  const json p = parsePaper(paper_entry);
+  std::ostringstream md;
+  md << "# " << scene << ": single runs beside the paper's real-robot run\n\n"
+     << "A target counts as reconstructed with >= " << num(100 * share, 0) << " % of its surface S_o*.\n\n"
+     << "| run | t_eff [s] | L_eff [m] | N_post | targets reconstructed | per-target coverage |\n|---|---|---|---|---|---|\n";
+  for (const RunRecord& r : runs) {
+    if (r.scene != scene) continue;
+    int ok = 0;
+    std::string per;
+    for (const auto& [name, c] : r.target_coverage) {
+      ok += c >= share;
+      per += (per.empty() ? "" : ", ") + name + " " + num(100 * c, 0) + " %";
+    }
+    md << "| " << r.method << " seed " << r.seed << " | " << num(r.t_eff_s, 1) << " | " << num(r.l_eff_m, 1) << " | "
+       << r.n_post << " | " << ok << " of " << r.target_coverage.size() << " | " << per << " |\n";
+  }
+  if (p.is_object() && p.contains("pose")) {
+    const json& q = p["pose"];
+    md << "| paper (pose, real robot) | " << num(q.value("t_eff_s", 0.0), 1) << " | " << num(q.value("l_eff_m", 0.0), 1)
+       << " | " << q.value("n_post", 0) << " | " << q.value("targets_reconstructed", 0) << " of 5 | -- |\n";
+    if (p.contains("note")) md << "\nPaper: " << p["note"].get<std::string>() << "\n";
+  }
+  return md.str();
 }
 
 std::string suiteJson(const std::vector<SceneSummary>& scenes, const std::vector<RunRecord>& runs) {

@@ -22,6 +22,7 @@ struct RunRecord {
   int n_post = 0;
   bool uses_vlm = false;                 ///< metrics.json has a "vlm" block
   std::vector<double> t_s, c_o_t, c_s_t;  ///< the time series
+  std::vector<std::pair<std::string, double>> target_coverage;  ///< per target, when the run stopped
   /// C_o or C_s at time t: the sample at or before t up to t_eff, held at the t_eff value after.
   double objectCoverageAt(double t) const;
   double sceneCoverageAt(double t) const;
@@ -77,6 +78,12 @@ std::string tableMarkdown(const std::string& title, const std::vector<SceneSumma
 std::string tableJson(const std::string& title, const std::vector<SceneSummary>& scenes,
                       const std::vector<std::string>& methods, const std::vector<std::string>& metrics,
                       const std::string& paper_json);
+/// Single runs against a single-run reference (the paper's machine-shop run: t_eff, L_eff,
+/// N_post, targets reconstructed): one row per run of `scene`; a target counts as
+/// reconstructed when at least `reconstructed_share` of its surface S_o* was.
+std::string singleRunMarkdown(const std::string& scene, const std::vector<RunRecord>& runs,
+                              const std::string& paper_entry_json, double reconstructed_share = 0.5);
+
 /// Every scene with its curves, horizon and per-run records (for the figures and the report).
 std::string suiteJson(const std::vector<SceneSummary>& scenes, const std::vector<RunRecord>& runs);
 
