@@ -267,11 +267,27 @@ std::string tableSection(const ConsultFacts& f) {
   for (size_t i = 0; i < f.pitches_rad.size(); ++i) s += "---|";
   s += "---|---|---|---|\n";
   for (const planning::CandidateRow& r : f.table) {
-    s += "| " + std::to_string(r.id) + " | " + std::to_string(r.sector) + " | " + f1(r.standoff_m) + " |";
-    for (double h : r.reach_height_m) s += " " + f2(h) + " |";
-    s += " " + std::to_string(static_cast<long>(std::lround(r.score_px2))) + " | " +
-         std::to_string(static_cast<long>(std::lround(r.tilted_score_px2))) + " | (" + deg(r.pitch_rad) + ", " +
-         deg(r.roll_rad) + ") | " + (r.sector_open ? "open" : "visited") + " |\n";
+    // Appended cell by cell: GCC 12 warns falsely (-Wrestrict) on "literal" + string&&.
+    auto cell = [&s](const std::string& v) {
+      s += ' ';
+      s += v;
+      s += " |";
+    };
+    s += '|';
+    cell(std::to_string(r.id));
+    cell(std::to_string(r.sector));
+    cell(f1(r.standoff_m));
+    for (double h : r.reach_height_m) cell(f2(h));
+    cell(std::to_string(static_cast<long>(std::lround(r.score_px2))));
+    cell(std::to_string(static_cast<long>(std::lround(r.tilted_score_px2))));
+    std::string posture = "(";
+    posture += deg(r.pitch_rad);
+    posture += ", ";
+    posture += deg(r.roll_rad);
+    posture += ')';
+    cell(posture);
+    cell(r.sector_open ? "open" : "visited");
+    s += '\n';
   }
   return s;
 }
