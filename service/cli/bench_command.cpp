@@ -38,6 +38,7 @@ struct BenchArgs {
   double time_limit_s = 1200.0;
   double start_jitter_m = 2.0;
   bool no_figures = false;
+  bool keep_clouds = false;  // runs skip their PLY/PCD clouds unless asked (~50 MB a warehouse run)
 };
 
 struct Job {
@@ -68,6 +69,7 @@ pid_t spawn(const Job& j, const BenchArgs& a) {
   std::vector<std::string> args = {"pose", "sim", "--scene", j.scene, "--method", j.method, "--seed",
                                    std::to_string(j.seed), "--out", j.dir.string(), "--time-limit",
                                    std::to_string(a.time_limit_s), "--start-jitter", std::to_string(a.start_jitter_m)};
+  if (!a.keep_clouds) args.push_back("--no-clouds");
   const pid_t pid = fork();
   if (pid < 0) throw IoError("pose bench: fork failed");
   if (pid == 0) {
@@ -267,6 +269,7 @@ CommandRunner addBenchCommand(CLI::App& app) {
   cmd->add_option("--time-limit", a->time_limit_s, "mission time limit (s)")->capture_default_str();
   cmd->add_option("--start-jitter", a->start_jitter_m, "seeded start offset up to this distance (m)")->capture_default_str();
   cmd->add_flag("--no-figures", a->no_figures, "tables only (no matplotlib figures or report)");
+  cmd->add_flag("--keep-clouds", a->keep_clouds, "runs also write their PLY/PCD clouds (tens of MB each)");
   return [a] { return runBench(*a); };
 }
 

@@ -31,6 +31,7 @@ struct SimArgs {
   double noise_m = 0.02;        // OS-1-class range noise; the seed draws it
   double start_jitter_m = 0.5;  // the seed also moves the start
   bool no_semantic = false;
+  bool no_clouds = false;     // skip the PLY/PCD clouds (the benchmark suite does)
   double camera_period_s = 3.0;
   // VLM provider (methods with VLM use); POSE_VLM_* in the environment fill what is unset.
   std::string vlm_provider;  // offline | openai | record | replay

@@ -81,7 +81,7 @@ int runSim(const SimArgs& a) {
   const sim::MissionResult r =
       sim::runMission(world, truth, spot, *source, options, {.progress = progress, .on_observation = observation});
   if (tty) std::printf("\n");
-  sim::writeMissionOutputs(r, world, truth, a.out_dir);
+  sim::writeMissionOutputs(r, world, truth, a.out_dir, !a.no_clouds);
   if (!r.planner_cycle_ms.empty()) {
     const sim::CycleTimeStats c = sim::cycleTimeStats(r.planner_cycle_ms);
     std::printf("planner: %zu cycles, mean %.1f ms, p95 %.1f ms, max %.1f ms; %zu drives cut short by collisions\n",
@@ -154,6 +154,7 @@ void addSimOptions(CLI::App* cmd, SimArgs* a) {
   cmd->add_option("--camera-period", a->camera_period_s, "seconds between camera frames while moving")
       ->capture_default_str();
   cmd->add_flag("--no-semantic", a->no_semantic, "no camera-LiDAR fusion: C_o from the occupancy map");
+  cmd->add_flag("--no-clouds", a->no_clouds, "do not write occupied_voxels.ply and objects.{ply,pcd}");
   cmd->add_option("--vlm", a->vlm_provider,
                   "VLM provider for pose, pose-wo-ps, pose-wo-aa, vlm-at-arrival: offline (default, rules, not a "
                   "model) | openai | record | replay (or POSE_VLM_PROVIDER)");

@@ -135,6 +135,9 @@ TEST(SuiteEndToEnd, TinySuiteTablesMatchTheRunFiles) {
                         "fig_trajectories.png", "report.html"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f << "\n" << readFile(d / "bench.log");
   }
+  // The suite's runs skip the heavy clouds; metrics.json marks them complete.
+  EXPECT_FALSE(fs::exists(out / "runs" / "hall" / "sedem" / "seed_1" / "objects.ply"));
+  EXPECT_TRUE(fs::exists(out / "runs" / "hall" / "sedem" / "seed_1" / "trajectory.json"));
   // By hand from the run files.
   struct R {
     json m;

@@ -178,9 +178,8 @@ std::string trajectoryJson(const MissionResult& r, const SimWorld& world) {
 }
 
 void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const GroundTruth& truth,
-                         const std::filesystem::path& dir) {
+                         const std::filesystem::path& dir, bool clouds) {
   std::filesystem::create_directories(dir);
-  writeText(dir / "metrics.json", metricsJson(r, truth));
   std::ostringstream csv;
   csv << "t_s,c_o,c_s,dist_m,n_post\n";
   for (const TimeSample& s : r.timeseries) {
@@ -191,9 +190,9 @@ void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const Gr
   writeText(dir / "trajectory.json", trajectoryJson(r, world));
   if (r.objects) {
     writeText(dir / "objects.json", semantic::objectsJson(*r.objects, world.class_names));
-    semantic::writeObjectClouds(*r.objects, dir / "objects");
+    if (clouds) semantic::writeObjectClouds(*r.objects, dir / "objects");
   }
-  map::writeVoxelsPly(*r.map, map::VoxelState::kOccupied, dir / "occupied_voxels.ply");
+  if (clouds) map::writeVoxelsPly(*r.map, map::VoxelState::kOccupied, dir / "occupied_voxels.ply");
   if (!r.events.empty()) {
     std::ostringstream log;
     log.setf(std::ios::fixed);
@@ -201,6 +200,8 @@ void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const Gr
     for (const auto& [t, text] : r.events) log << t << " s  " << text << '\n';
     writeText(dir / "events.log", log.str());
   }
+  // Last: a folder with metrics.json is a complete run (the benchmark suite resumes on it).
+  writeText(dir / "metrics.json", metricsJson(r, truth));
 }
 
 }  // namespace pose::sim

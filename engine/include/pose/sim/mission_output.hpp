@@ -24,13 +24,14 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth);
 /// black squares, the path in blue, executed postures as red stars. `px_per_m` scale.
 void writeTopDownPng(const MissionResult& r, const SimWorld& world, const std::filesystem::path& path,
                      double px_per_m = 10.0);
-/// Writes metrics.json, timeseries.csv, topdown.png, occupied_voxels.ply and, with
-/// semantic mapping, objects.json and objects.{ply,pcd} into `dir`.
 /// The scene's object footprints (axis-aligned, world frame), the path (x, y at every scan)
 /// and the executed postures, for trajectory figures (trajectory.json).
 std::string trajectoryJson(const MissionResult& r, const SimWorld& world);
 
+/// Writes timeseries.csv, topdown.png, trajectory.json, events.log, with semantic mapping
+/// objects.json, with `clouds` also occupied_voxels.ply and objects.{ply,pcd} (tens of MB in
+/// the large scenes), and metrics.json last — a folder with metrics.json is complete.
 void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const GroundTruth& truth,
-                         const std::filesystem::path& dir);
+                         const std::filesystem::path& dir, bool clouds = true);
 
 }  // namespace pose::sim
