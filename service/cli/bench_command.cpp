@@ -238,8 +238,10 @@ int runBench(BenchArgs a) {
     f << "], \"start_jitter_m\": " << a.start_jitter_m << ", \"time_limit_s\": " << a.time_limit_s << "}\n";
     write(out / "bench_run.json", f.str());
   }
-  std::printf("%s", readAll(out / "table1.md").substr(0, readAll(out / "table1.md").find("\n## Beside")).c_str());
-  if (!t2.empty()) std::printf("\n%s", readAll(out / "table2.md").substr(0, readAll(out / "table2.md").find("\n## Beside")).c_str());
+  // The measured part of each table on the terminal (the paper comparison is in the files).
+  auto measured = [](const std::string& md) { return md.substr(0, md.find("\n## Beside")); };
+  std::printf("%s", measured(readAll(out / "table1.md")).c_str());
+  if (!t2.empty()) std::printf("\n%s", measured(readAll(out / "table2.md")).c_str());
   if (!a.no_figures) {
     const std::string cmd = "/usr/bin/python3 '" + std::string(POSE_SOURCE_DIR) + "/bench/scripts/suite_report.py' '" +
                             out.string() + "' '" + paper_path + "'";

@@ -113,9 +113,7 @@ std::optional<RobotCommand> Executor::observeSemantic(const ExecutorInput& in) {
     p.ask = advisor_ != nullptr;
     const semantic::ObjectModel* object = in.objects ? in.objects->find(target_->object_id) : nullptr;
     if (!p.ask && cfg.posture_mode != PostureMode::kLevel && object != nullptr) {
-      const PostureQuery q{Vector3d(in.position_W.x(), in.position_W.y(), robot.lidar_height_m), target_->yaw_rad,
-                           object->box()};
-      const PostureGains g = evaluatePostureGrid(*in.map, {&q, 1}, cfg.posture)[0];
+      const PostureGains g = postureGainsHere(in, *object);
       if (g.adopt) {
         p.tilted = true;
         p.pitch_rad = g.pitch_rad;
@@ -147,14 +145,7 @@ std::optional<RobotCommand> Executor::observeSemantic(const ExecutorInput& in) {
   if (pending_->ask) return adviseAndObserve(in);
   const PendingObservation p = *pending_;
   completeObservation(in);
-  if (p.tilted) {
-    ++postures_;
-    RobotCommand c{RobotCommand::Kind::kObserve, in.position_W.x(), in.position_W.y(), in.yaw_rad};
-    c.pitch_rad = p.pitch_rad;
-    c.roll_rad = p.roll_rad;
-    c.hold_s = robot.posture_hold_s;
-    return c;
-  }
+  if (p.tilted) return postureCommand(in, p.pitch_rad, p.roll_rad);
   return RobotCommand{RobotCommand::Kind::kCapture, in.position_W.x(), in.position_W.y(), in.yaw_rad};
 }
 
@@ -184,11 +175,7 @@ std::optional<RobotCommand> Executor::adviseAndObserve(const ExecutorInput& in) 
     q.object = in.objects ? in.objects->find(target_->object_id) : nullptr;
     q.panorama = in.panorama;
     q.grid = &cfg.posture;
-    if (q.object != nullptr) {
-      const PostureQuery pq{Vector3d(in.position_W.x(), in.position_W.y(), planner_.robot().lidar_height_m),
-                            target_->yaw_rad, q.object->box()};
-      q.gains = evaluatePostureGrid(*in.map, {&pq, 1}, cfg.posture)[0];
-    }
+    if (q.object != nullptr) q.gains = postureGainsHere(in, *q.object);
     const ArrivalAdvice a = advisor_->advise(q);
     if (a.ok) {
       p.queue = a.postures_rad;
@@ -209,11 +196,21 @@ std::optional<RobotCommand> Executor::adviseAndObserve(const ExecutorInput& in) 
   }
   const auto [pitch, roll] = p.queue.front();
   p.queue.erase(p.queue.begin());
-  if (p.queue.empty()) completeObservation(in);
+  if (p.queue.empty()) completeObservation(in);  // resets pending_: p is not used after this
+  return postureCommand(in, pitch, roll);
+}
+
+PostureGains Executor::postureGainsHere(const ExecutorInput& in, const semantic::ObjectModel& object) const {
+  const PostureQuery q{Vector3d(in.position_W.x(), in.position_W.y(), planner_.robot().lidar_height_m),
+                       target_->yaw_rad, object.box()};
+  return evaluatePostureGrid(*in.map, {&q, 1}, planner_.config().posture)[0];
+}
+
+RobotCommand Executor::postureCommand(const ExecutorInput& in, double pitch_rad, double roll_rad) {
   ++postures_;
   RobotCommand c{RobotCommand::Kind::kObserve, in.position_W.x(), in.position_W.y(), in.yaw_rad};
-  c.pitch_rad = pitch;
-  c.roll_rad = roll;
+  c.pitch_rad = pitch_rad;
+  c.roll_rad = roll_rad;
   c.hold_s = planner_.robot().posture_hold_s;
   return c;
 }

@@ -28,6 +28,12 @@ std::vector<SemanticCandidate> sectorCandidates(uint32_t object_id, const Vector
   return out;
 }
 
+bool voxelUnoccluded(const map::OccupancyMap& map, const Vector3d& from, const map::VoxelKey& key) {
+  const Vector3d d = map.centerOf(key) - from;
+  const raycast::RayCastResult hit = raycast::castRay(map, from, d, d.norm() + 0.5 * map.resolution());
+  return hit.outcome != raycast::RayCastResult::Outcome::kOccupied || (hit.key - key).cwiseAbs().maxCoeff() <= 1;
+}
+
 double visibilityScore(const map::OccupancyMap& map, const semantic::ObjectModel& object, const Vector3d& cam,
                        const SemanticViewpointOptions& o) {
   return visibilityScore(map, object.voxels(), cam, o);
@@ -49,11 +55,7 @@ double visibilityScore(const map::OccupancyMap& map, const std::vector<map::Voxe
     const double r = d.norm();
     if (r < res || r > o.ray_range_m) continue;
     if (band_axis != nullptr && std::abs(d.dot(*band_axis)) > sin_fov * r) continue;  // outside the band
-    const raycast::RayCastResult hit = raycast::castRay(map, cam, d, r + 0.5 * res);
-    if (hit.outcome == raycast::RayCastResult::Outcome::kOccupied &&
-        (hit.key - voxels[k]).cwiseAbs().maxCoeff() > 1) {
-      continue;  // something else, or the object's own near side, is in the way
-    }
+    if (!voxelUnoccluded(map, cam, voxels[k])) continue;  // something else, or the object's near side, is in the way
     const double side = res / r * px_per_rad;
     area += side * side;
   }

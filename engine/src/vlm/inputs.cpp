@@ -8,7 +8,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include "pose/core/error.hpp"
-#include "pose/raycast/ray_queries.hpp"
 
 namespace pose::vlm {
 namespace {
@@ -31,14 +30,10 @@ std::string list(const std::vector<int>& ids) {
   return s + "]";
 }
 
-/// True when the first occupied voxel from `cam` towards voxel k is k or a neighbour of it
-/// (the visibility test of S(v)).
+/// Seen from `cam`: within range and not occluded in the current map (S(v)'s test).
 bool visibleFrom(const map::OccupancyMap& map, const Vector3d& cam, const map::VoxelKey& k, double range_m) {
-  const Vector3d d = map.centerOf(k) - cam;
-  const double r = d.norm();
-  if (r < map.resolution() || r > range_m) return false;
-  const raycast::RayCastResult hit = raycast::castRay(map, cam, d, r + 0.5 * map.resolution());
-  return hit.outcome != raycast::RayCastResult::Outcome::kOccupied || (hit.key - k).cwiseAbs().maxCoeff() <= 1;
+  const double r = (map.centerOf(k) - cam).norm();
+  return r >= map.resolution() && r <= range_m && planning::voxelUnoccluded(map, cam, k);
 }
 
 cv::Mat scaledTo(const cv::Mat& img, int longer_px, int interpolation) {

@@ -56,9 +56,7 @@ void ObjectSession::to(SessionState s, double t_s, const std::string& why) {
 }
 
 void ObjectSession::record(const CallRecord& r) {
-  usage_.prompt_tokens += r.reply.usage.prompt_tokens;
-  usage_.completion_tokens += r.reply.usage.completion_tokens;
-  if (!r.reply.usage.estimated) usage_.estimated = false;
+  usage_.add(r.reply.usage);
   if (observer_) observer_(r);
 }
 

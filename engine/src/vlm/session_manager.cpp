@@ -19,10 +19,22 @@ std::string className(const VlmConfig& c, uint16_t id) {
   return id < c.class_names.size() ? c.class_names[id] : "class " + std::to_string(id);
 }
 
-void addUsage(Usage* total, const Usage& u) {
-  total->prompt_tokens += u.prompt_tokens;
-  total->completion_tokens += u.completion_tokens;
-  if (!u.estimated) total->estimated = false;
+/// What every call states about the object: identity, class, size and mapped extent, Θ, Φ.
+ConsultFacts objectFacts(const VlmConfig& c, const semantic::ObjectModel& object) {
+  ConsultFacts f;
+  f.object_id = object.id();
+  f.class_name = className(c, object.classId());
+  f.voxels = object.voxelCount();
+  f.mapped_bottom_z = object.box().min().z();
+  f.mapped_top_z = object.box().max().z();
+  f.pitches_rad = c.posture.pitches_rad;
+  f.rolls_rad = c.posture.rolls_rad;
+  return f;
+}
+
+/// The largest standoff D (the map crop's and the nearby-object test's reach).
+double maxStandoff(const VlmConfig& c) {
+  return c.view.standoffs_m.empty() ? 5.0 : *std::max_element(c.view.standoffs_m.begin(), c.view.standoffs_m.end());
 }
 
 }  // namespace
@@ -97,17 +109,10 @@ void SessionManager::beginCycle(const planning::PruningContext&) {
 ConsultFacts SessionManager::facts(const planning::PruningContext& ctx, const semantic::ObjectModel& object,
                                    const std::vector<planning::SemanticCandidate>& candidates,
                                    std::vector<SectorImage>* images) const {
-  ConsultFacts f;
-  f.object_id = object.id();
-  f.class_name = className(config_, object.classId());
-  f.voxels = object.voxelCount();
-  f.mapped_bottom_z = object.box().min().z();
-  f.mapped_top_z = object.box().max().z();
+  ConsultFacts f = objectFacts(config_, object);
   f.visible_top_z = visibleTopZ(object, panorama_);
   f.sensor_height_m = config_.geometry.lidar_height_m;
   f.half_fov_rad = config_.posture.half_fov_rad;
-  f.pitches_rad = config_.posture.pitches_rad;
-  f.rolls_rad = config_.posture.rolls_rad;
   f.max_keep = config_.session.max_keep;
   // The table: S(v) and the band reach per pitch; postures stay eq. (4)'s choice on arrival.
   f.table = planning::candidateTable(ctx.map, object, candidates, {}, ctx.sectors, config_.posture, config_.view,
@@ -153,8 +158,7 @@ Request SessionManager::buildRequest(CallKind kind, const planning::PruningConte
     req.facts.kept_ids = kept;
     req.facts.verdict_done = s->verdict()->done;
   }
-  const double max_standoff =
-      config_.view.standoffs_m.empty() ? 5.0 : *std::max_element(config_.view.standoffs_m.begin(), config_.view.standoffs_m.end());
+  const double max_standoff = maxStandoff(config_);
   req.images.push_back(encodeImage(
       "map_crop", mapCrop(ctx.grid, object, candidates, ctx.sectors, kept, ctx.robot_W, max_standoff, config_.inputs)));
   if (kind == CallKind::kConsult) {
@@ -206,8 +210,7 @@ std::optional<std::vector<int>> SessionManager::keep(const planning::PruningCont
   obs.centroid_W = object.centroid();
   obs.voxels = object.voxelCount();
   for (size_t k = 0; k < object.sectors().size(); ++k) obs.retired_sectors += ctx.sectors.retired(object.id(), static_cast<int>(k));
-  const double max_standoff =
-      config_.view.standoffs_m.empty() ? 5.0 : *std::max_element(config_.view.standoffs_m.begin(), config_.view.standoffs_m.end());
+  const double max_standoff = maxStandoff(config_);
   const AlignedBox3d box = object.box();
   for (uint32_t id : new_objects_) {
     if (id == object.id()) continue;
@@ -241,7 +244,7 @@ VlmSummary SessionManager::summary() const {
     v.consults += static_cast<size_t>(s->consults());
     v.heartbeats += static_cast<size_t>(s->heartbeats());
     v.failures += static_cast<size_t>(s->failures());
-    addUsage(&v.usage, s->usage());
+    v.usage.add(s->usage());
   }
   return v;
 }
@@ -264,13 +267,9 @@ planning::ArrivalAdvice ArrivalConsultant::advise(const planning::ArrivalQuery& 
   req.schema_name = "postures";
   req.json_schema = arrivalSchema(config_.session.max_keep);
   req.max_completion_tokens = config_.max_completion_tokens;
+  req.facts = objectFacts(config_, *q.object);
   ConsultFacts& f = req.facts;
-  f.object_id = q.object->id();
-  f.class_name = className(config_, q.object->classId());
-  f.voxels = q.object->voxelCount();
-  f.mapped_bottom_z = q.object->box().min().z();
-  f.mapped_top_z = q.object->box().max().z();
-  f.pitches_rad = q.grid->pitches_rad;
+  f.pitches_rad = q.grid->pitches_rad;  // the grid the gains were evaluated on
   f.rolls_rad = q.grid->rolls_rad;
   f.posture_gains = q.gains.gains;
   f.level_gain = q.gains.level_gain;
@@ -278,7 +277,7 @@ planning::ArrivalAdvice ArrivalConsultant::advise(const planning::ArrivalQuery& 
   if (q.panorama != nullptr && !q.panorama->empty()) req.images.push_back(encodeImage("panorama", *q.panorama));
   ++arrivals_;
   const Reply reply = provider_.complete(req);  // the robot waits for it
-  addUsage(&usage_, reply.usage);
+  usage_.add(reply.usage);
   CallRecord rec{f.object_id, CallKind::kArrival, q.t_s, q.t_s + reply.latency_s, req, reply, ""};
   std::string error;
   const std::optional<ArrivalChoice> c =

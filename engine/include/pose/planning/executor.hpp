@@ -141,6 +141,10 @@ class Executor {
   };
   std::optional<RobotCommand> adviseAndObserve(const ExecutorInput& in);
   void completeObservation(const ExecutorInput& in);
+  /// Eq. (4) over the grid at the robot's position, facing the target viewpoint's yaw.
+  PostureGains postureGainsHere(const ExecutorInput& in, const semantic::ObjectModel& object) const;
+  /// A kObserve at (pitch, roll) where the robot stands; counts it in postures().
+  RobotCommand postureCommand(const ExecutorInput& in, double pitch_rad, double roll_rad);
   ArrivalAdvisor* advisor_ = nullptr;
   std::optional<PendingObservation> pending_;
   ExplorationPlanner planner_;

@@ -67,6 +67,11 @@ double visibilityScore(const map::OccupancyMap& map, const std::vector<map::Voxe
                        const Vector3d& camera_W, const SemanticViewpointOptions& options,
                        const Vector3d* band_axis_W = nullptr, double half_fov_rad = 0.0);
 
+/// The occlusion test of S(v): true when the first occupied voxel on the ray from `from_W`
+/// to the centre of `key` is `key` itself or a neighbour of it (or there is none). `from_W`
+/// must not lie in `key`'s own voxel.
+bool voxelUnoccluded(const map::OccupancyMap& map, const Vector3d& from_W, const map::VoxelKey& key);
+
 /// Which sectors are retired (visited).
 class SectorBook {
  public:

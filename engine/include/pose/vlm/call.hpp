@@ -82,6 +82,12 @@ struct Usage {
   int64_t prompt_tokens = 0, completion_tokens = 0;
   bool estimated = true;  ///< false: the API reported it
   int64_t total() const { return prompt_tokens + completion_tokens; }
+  /// Sums another call's usage in; the sum is estimated until some call reported its own.
+  void add(const Usage& u) {
+    prompt_tokens += u.prompt_tokens;
+    completion_tokens += u.completion_tokens;
+    if (!u.estimated) estimated = false;
+  }
 };
 
 struct Reply {
