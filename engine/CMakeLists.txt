@@ -44,11 +44,15 @@ pose_add_module(semantic
 target_include_directories(pose_semantic PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/semantic)
 target_include_directories(pose_semantic SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 
+pose_add_module(mapping
+  SOURCES src/mapping/frame_mapper.cpp
+  PUBLIC_DEPS pose::raycast pose::sensors pose::semantic)
+
 pose_add_module(sim
   SOURCES src/sim/demo_world.cpp src/sim/scene_loader.cpp src/sim/mesh_import.cpp
           src/sim/sim_world.cpp src/sim/spot.cpp src/sim/ground_truth.cpp src/sim/tour.cpp
           src/sim/mission.cpp src/sim/mission_output.cpp
-  PUBLIC_DEPS pose::sensors pose::semantic
+  PUBLIC_DEPS pose::sensors pose::semantic pose::mapping
   PRIVATE_DEPS yaml-cpp assimp::assimp TBB::tbb nlohmann_json::nlohmann_json
                opencv_core opencv_imgproc opencv_imgcodecs)
 # Built-in scenes are read from the source tree unless POSE_SCENES_DIR says otherwise.

@@ -73,7 +73,7 @@ uint32_t crcOf(const char* data, size_t n) {
 
 }  // namespace
 
-void saveSnapshot(const OccupancyMap& map, const std::filesystem::path& path) {
+std::string encodeSnapshot(const OccupancyMap& map) {
   Writer w;
   w.putBytes(kMagic.data(), kMagic.size());
   w.put(kSnapshotVersion);
@@ -92,12 +92,16 @@ void saveSnapshot(const OccupancyMap& map, const std::filesystem::path& path) {
   }
   const uint32_t crc = crcOf(w.bytes().data() + kMagic.size(), w.bytes().size() - kMagic.size());
   w.put(crc);
+  return std::string(w.bytes().begin(), w.bytes().end());
+}
 
+void saveSnapshot(const OccupancyMap& map, const std::filesystem::path& path) {
+  const std::string bytes = encodeSnapshot(map);
   const std::filesystem::path tmp = path.string() + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw IoError("cannot open '" + tmp.string() + "' for writing");
-    out.write(w.bytes().data(), static_cast<std::streamsize>(w.bytes().size()));
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     if (!out) throw IoError("write failed for '" + tmp.string() + "'");
   }
   std::error_code ec;
@@ -110,7 +114,12 @@ OccupancyMap loadSnapshot(const std::filesystem::path& path) {
   const std::string file = path.string();
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError("cannot open map snapshot '" + file + "' for reading");
-  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return decodeSnapshot(bytes, file);
+}
+
+OccupancyMap decodeSnapshot(std::string_view bytes_in, const std::string& file) {
+  const std::vector<char> bytes(bytes_in.begin(), bytes_in.end());
 
   if (bytes.size() < kMagic.size() ||
       std::memcmp(bytes.data(), kMagic.data(), kMagic.size()) != 0) {

@@ -10,7 +10,27 @@ std::vector<std::string> plannerMethods() {
   return {"sedem", "sedem-5dof", "vlm-at-arrival", "pose", "pose-wo-vp", "pose-wo-ps", "pose-wo-aa"};
 }
 
+MissionBrief MissionBrief::fromWorld(const sim::SimWorld& world) {
+  MissionBrief b;
+  b.bounds_W = world.spec.bounds();
+  b.class_names = world.class_names;
+  b.profile = world.spec.profile;
+  for (const sim::ObjectSpec& o : world.spec.objects) {
+    if (!o.target) continue;
+    const uint16_t id = world.classId(o.semantic_class);
+    if (std::find(b.target_classes.begin(), b.target_classes.end(), id) == b.target_classes.end()) {
+      b.target_classes.push_back(id);
+    }
+  }
+  std::sort(b.target_classes.begin(), b.target_classes.end());
+  return b;
+}
+
 planning::PlannerConfig plannerConfig(const std::string& method, const sim::SimWorld& world, uint64_t seed) {
+  return plannerConfig(method, MissionBrief::fromWorld(world), seed);
+}
+
+planning::PlannerConfig plannerConfig(const std::string& method, const MissionBrief& brief, uint64_t seed) {
   const std::vector<std::string> known = plannerMethods();
   if (std::find(known.begin(), known.end(), method) == known.end()) {
     std::string list;
@@ -20,16 +40,19 @@ planning::PlannerConfig plannerConfig(const std::string& method, const sim::SimW
   planning::PlannerConfig c;
   c.method = method;
   c.seed = seed;
-  c.bounds_W = world.spec.bounds();
-  for (const sim::ObjectSpec& o : world.spec.objects) {
-    if (!o.target) continue;
-    const uint16_t id = world.classId(o.semantic_class);
-    if (std::find(c.target_classes.begin(), c.target_classes.end(), id) == c.target_classes.end()) {
-      c.target_classes.push_back(id);
+  if (brief.profile != "sim" && brief.profile != "real") {
+    throw InvalidArgument("profile '" + brief.profile + "' is not known (sim or real)");
+  }
+  for (const uint16_t id : brief.target_classes) {
+    if (id >= brief.class_names.size()) {
+      throw InvalidArgument("target class id " + std::to_string(id) + " is not among the " +
+                            std::to_string(brief.class_names.size()) + " class names");
     }
   }
+  c.bounds_W = brief.bounds_W;
+  c.target_classes = brief.target_classes;
   std::sort(c.target_classes.begin(), c.target_classes.end());
-  if (world.spec.profile == "real") {  // DESIGN.md §4, real-robot column
+  if (brief.profile == "real") {  // DESIGN.md §4, real-robot column
     c.semantic.standoffs_m = {1.2, 1.8, 2.4};
     c.semantic.ray_range_m = 3.5;
     c.gain.range_m = 3.5;
@@ -50,9 +73,9 @@ planning::PlannerConfig plannerConfig(const std::string& method, const sim::SimW
 bool usesPruning(const std::string& m) { return m == "pose" || m == "pose-wo-ps" || m == "pose-wo-aa"; }
 bool usesArrivalVlm(const std::string& m) { return m == "vlm-at-arrival"; }
 
-vlm::VlmConfig vlmConfig(const planning::PlannerConfig& c, const sim::SimWorld& world, const planning::RobotModel& robot) {
+vlm::VlmConfig vlmConfig(const planning::PlannerConfig& c, const MissionBrief& brief, const planning::RobotModel& robot) {
   vlm::VlmConfig v;
-  v.class_names = world.class_names;
+  v.class_names = brief.class_names;
   v.posture = c.posture;
   v.view = c.semantic;
   v.view.camera_height_m = robot.camera_height_m;
@@ -61,13 +84,13 @@ vlm::VlmConfig vlmConfig(const planning::PlannerConfig& c, const sim::SimWorld& 
   v.geometry.camera_height_m = robot.camera_height_m;
   v.geometry.half_fov_rad = c.posture.half_fov_rad;
   v.geometry.ray_range_m = c.posture.range_m;
-  v.geometry.detection_range_m = world.spec.profile == "real" ? 3.5 : 6.0;  // d_max (DESIGN.md §4)
+  v.geometry.detection_range_m = brief.profile == "real" ? 3.5 : 6.0;  // d_max (DESIGN.md §4)
   v.geometry.pitches_rad = c.posture.pitches_rad;
   v.geometry.rolls_rad = c.posture.rolls_rad;
   v.geometry.standoffs_m = c.semantic.standoffs_m;
   v.geometry.panorama_width = c.semantic.panorama_width_px;
   v.geometry.panorama_height = c.semantic.panorama_width_px / 2;
-  v.session.max_keep = world.spec.profile == "real" ? 5 : 3;
+  v.session.max_keep = brief.profile == "real" ? 5 : 3;
   return v;
 }
 
@@ -173,11 +196,17 @@ std::vector<std::pair<double, std::string>> PlannerTour::events() const {
 std::unique_ptr<PlannerTour> makePlannerTour(const std::string& method, const sim::SimWorld& world,
                                              const sim::SpotParams& spot, uint64_t seed, const RunSettings& run,
                                              bool use_environment) {
-  const planning::PlannerConfig config = plannerConfig(method, world, seed);
+  return makePlannerTour(method, MissionBrief::fromWorld(world), spot, seed, run, use_environment);
+}
+
+std::unique_ptr<PlannerTour> makePlannerTour(const std::string& method, const MissionBrief& brief,
+                                             const sim::SpotParams& spot, uint64_t seed, const RunSettings& run,
+                                             bool use_environment) {
+  const planning::PlannerConfig config = plannerConfig(method, brief, seed);
   const planning::RobotModel robot = robotModel(spot);
   if (!usesPruning(method) && !usesArrivalVlm(method)) return std::make_unique<PlannerTour>(config, robot);
   const vlm::ProviderConfig pc = use_environment ? vlm::ProviderConfig::fromEnvironment(run.provider) : run.provider;
-  vlm::VlmConfig v = vlmConfig(config, world, robot);
+  vlm::VlmConfig v = vlmConfig(config, brief, robot);
   v.log_dir = run.out_dir;
   v.session.clock = run.clock;
   v.consult_model = pc.consult_model;

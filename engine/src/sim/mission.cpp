@@ -1,5 +1,6 @@
 #include "pose/sim/mission.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -8,10 +9,7 @@
 
 #include "pose/core/error.hpp"
 #include "pose/core/random.hpp"
-#include "pose/raycast/scan_inserter.hpp"
-
-#include <tsl/robin_set.h>
-#include <algorithm>
+#include "pose/mapping/frame_mapper.hpp"
 
 namespace pose::sim {
 namespace {
@@ -125,57 +123,42 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
   r.scene = world.spec.name;
   r.method = source.method();
   r.seed = o.seed;
-  r.map = std::make_unique<map::OccupancyMap>(map::OccupancyMapOptions{.resolution_m = o.resolution_m});
-  raycast::ScanInserter inserter({.max_range_m = o.ray_range_m});
-  std::optional<sensors::Panorama> camera;
-  if (o.panorama_width > 0 && o.panorama_height > 0) camera.emplace(o.panorama_width, o.panorama_height);
-  const bool semantic = o.semantic_mapping && camera.has_value();
+  mapping::FrameMapperOptions mo;
+  mo.resolution_m = o.resolution_m;
+  mo.ray_range_m = o.ray_range_m;
+  mo.panorama_width = o.panorama_width;
+  mo.panorama_height = o.panorama_height;
+  mo.semantic_mapping = o.semantic_mapping;
+  mo.fusion = o.fusion;
+  mo.fusion.num_classes = static_cast<int>(world.class_names.size());
+  mo.object_map = o.object_map;
+  mapping::FrameMapper mapper(mo);
+  const sensors::Panorama* camera = mapper.camera();
+  const bool semantic = mapper.semantic();
   CoverageTracker coverage(truth, semantic ? CoverageTracker::ObjectSource::kObjectModels
                                            : CoverageTracker::ObjectSource::kMapOccupancy);
-  if (semantic) {
-    semantic::ObjectMapOptions om = o.object_map;
-    om.resolution_m = o.resolution_m;
-    r.objects = std::make_unique<semantic::ObjectMap>(om);
-  }
   // Class of each ground-truth instance: what a detector would report with its mask.
   std::unordered_map<int32_t, uint16_t> class_of_instance;
   for (const ObjectSpec& obj : world.spec.objects) {
     class_of_instance[static_cast<int32_t>(obj.instance_id)] = world.classId(obj.semantic_class);
   }
-  sensors::FusionOptions fusion_options = o.fusion;
-  fusion_options.num_classes = static_cast<int>(world.class_names.size());
   double next_camera_t = 0.0;
+  std::vector<sensors::MaskInfo> masks;
   // Renders a frame at state s and, with semantic mapping, fuses it with `scan`.
   auto cameraFrame = [&](const SpotState& s, const sensors::LidarScan& scan, double ts) {
     auto t0 = Clock::now();
     sensors::CameraFrame frame = camera->render(world.scene, s.cameraPose(spot));
-    ++r.frames;
     r.camera_s += since(t0);
+    masks.clear();
     if (semantic) {
       t0 = Clock::now();
-      const auto masks = sensors::masksFromInstanceImage(frame.instance, [&](int32_t id) {
+      masks = sensors::masksFromInstanceImage(frame.instance, [&](int32_t id) {
         const auto it = class_of_instance.find(id);
         return it == class_of_instance.end() ? uint16_t{0} : it->second;
       });
-      const sensors::FusionResult fused =
-          sensors::fuseScan(scan, *camera, frame.instance, frame.T_W_C, masks, fusion_options);
-      const sensors::FusionStats& fs = fused.stats;
-      r.fusion.points += fs.points;
-      r.fusion.beyond_range += fs.beyond_range;
-      r.fusion.not_imaged += fs.not_imaged;
-      r.fusion.background += fs.background;
-      r.fusion.ground += fs.ground;
-      r.fusion.edge_rejected += fs.edge_rejected;
-      r.fusion.accepted += fs.accepted;
-      r.fusion.in_small_masks += fs.in_small_masks;
-      r.fusion.masks += fs.masks;
-      r.fusion.masks_unknown_class += fs.masks_unknown_class;
-      r.fusion.masks_empty += fs.masks_empty;
-      r.fusion.masks_few_points += fs.masks_few_points;
-      std::vector<semantic::ObjectMap::AddedVoxels> added;
-      r.objects->integrate(fused.detections, frame.rgb, frame.T_W_C, ts, &added);
-      for (const auto& a : added) coverage.markReconstructed(a.voxels, a.class_id);
-      if (hooks.on_objects) hooks.on_objects(*r.objects, frame);
+      const mapping::FusedFrame fused = mapper.fuseFrame(scan, frame.rgb, frame.instance, frame.T_W_C, masks, ts);
+      for (const auto& a : fused.added) coverage.markReconstructed(a.voxels, a.class_id);
+      if (hooks.on_objects) hooks.on_objects(*mapper.objects(), frame);
       r.semantic_s += since(t0);
     }
     next_camera_t = ts + o.camera_period_s;
@@ -189,32 +172,37 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
   size_t next_sample = 0;  // sample k at k · sample_period
   bool stop = false;
 
-  tsl::robin_set<uint64_t, map::PackedBlockHash> touched_since_view;  // blocks changed since the last next()
   bool capture_only = false;  // the observation in progress is a level capture, not a posture
   sensors::CameraFrame last_frame;
   bool have_frame = false;
+  size_t frames = 0;
   auto scanAt = [&](const SpotState& s, double ts, bool observation) {
     auto t0 = Clock::now();
     const sensors::LidarScan scan = lidar.simulate(world.scene, s.lidarPose(spot), o.seed, r.scans);
     r.lidar_s += since(t0);
     if (!scan.points_W.empty()) {
       t0 = Clock::now();
-      inserter.insert(scan.origin_W, scan.points_W, r.map.get());
+      const std::vector<uint64_t>& touched = mapper.insertScan(scan.origin_W, scan.points_W);
       r.insert_s += since(t0);
       t0 = Clock::now();
-      coverage.update(*r.map, inserter.lastTouchedBlocks());
+      coverage.update(mapper.map(), touched);
       r.coverage_s += since(t0);
-      touched_since_view.insert(inserter.lastTouchedBlocks().begin(), inserter.lastTouchedBlocks().end());
     }
-    if (hooks.on_scan) hooks.on_scan(*r.map, s);
+    if (hooks.on_scan) hooks.on_scan(mapper.map(), s);
     r.path.push_back(s);
     ++r.scans;
     r.points += scan.points_W.size();
-    if (camera && (observation || (semantic && ts >= next_camera_t - 1e-9))) {
+    const bool with_camera = camera && (observation || (semantic && ts >= next_camera_t - 1e-9));
+    if (with_camera) {
       const sensors::CameraFrame frame = cameraFrame(s, scan, ts);
+      ++frames;
       last_frame = frame;  // shares the pixels
       have_frame = true;
       if (observation && hooks.on_observation && !capture_only) hooks.on_observation(frame, r.n_post - 1);
+    }
+    if (hooks.on_frame) {
+      hooks.on_frame(SensorFrameView{ts, s, scan, with_camera ? &last_frame : nullptr,
+                                     with_camera && semantic ? &masks : nullptr});
     }
   };
   auto sample = [&](double ts, double dist_now) {
@@ -262,11 +250,8 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
   bool blocked = false;
   const bool stop_at_collisions = source.reportsCollisions();
   while (!stop) {
-    MissionView view{t, state, r.map.get(), r.objects.get(), have_frame ? &last_frame : nullptr, {}, blocked,
-                     coverage.objectCoverage(), coverage.sceneCoverage()};
-    view.touched_blocks.assign(touched_since_view.begin(), touched_since_view.end());
-    std::sort(view.touched_blocks.begin(), view.touched_blocks.end());
-    touched_since_view.clear();
+    MissionView view{t, state, &mapper.map(), mapper.objects(), have_frame ? &last_frame : nullptr,
+                     mapper.takeTouchedBlocks(), blocked, coverage.objectCoverage(), coverage.sceneCoverage()};
     blocked = false;
     const std::optional<TourStep> step = source.next(view);
     if (!step) {
@@ -337,6 +322,10 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
     }
   }
   for (size_t i = 0; i < truth.targets.size(); ++i) r.target_coverage.push_back(coverage.objectCoverage(i));
+  r.frames = frames;
+  r.fusion = mapper.fusionStats();
+  r.map = mapper.releaseMap();
+  r.objects = mapper.releaseObjects();
   r.wall_s = since(wall0);
   return r;
 }

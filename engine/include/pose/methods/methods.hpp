@@ -23,10 +23,23 @@ namespace pose::methods {
 /// Method names that runMission can run with a planner (not "scripted").
 std::vector<std::string> plannerMethods();
 
-/// The planner configuration of `method` in a scene: exploration bounds = the scene volume,
-/// target classes = the classes of the scene's target objects, D / ρ_max / d_max from the
-/// scene's parameter profile (DESIGN.md §4). Throws InvalidArgument for an unknown method,
-/// naming the available ones.
+/// What a planner is told about its mission: the volume to explore, the detector's classes
+/// and which of them to inspect, and the parameter profile. Nothing of the scene's geometry:
+/// a planning server gets exactly this from the robot (OpenSession).
+struct MissionBrief {
+  AlignedBox3d bounds_W;
+  std::vector<std::string> class_names;  ///< the detector's classes, in class-id order
+  std::vector<uint16_t> target_classes;  ///< ids into class_names, ascending
+  std::string profile = "sim";           ///< "sim" or "real" (DESIGN.md §4)
+  /// The brief of a simulated scene: bounds = the scene volume, targets = the classes of
+  /// its target objects.
+  static MissionBrief fromWorld(const sim::SimWorld& world);
+};
+
+/// The planner configuration of `method` for a mission: D / ρ_max / d_max from the brief's
+/// parameter profile (DESIGN.md §4). Throws InvalidArgument for an unknown method, naming
+/// the available ones, or an unknown profile.
+planning::PlannerConfig plannerConfig(const std::string& method, const MissionBrief& brief, uint64_t seed);
 planning::PlannerConfig plannerConfig(const std::string& method, const sim::SimWorld& world, uint64_t seed);
 
 /// Whether `method` prunes semantic viewpoints with VLM sessions (pose, pose-wo-ps, pose-wo-aa).
@@ -44,7 +57,7 @@ struct RunSettings {
 };
 
 /// The VLM session configuration of a scene (DESIGN.md §4: ≤ 3 kept, 5 in the real profile).
-vlm::VlmConfig vlmConfig(const planning::PlannerConfig& config, const sim::SimWorld& world,
+vlm::VlmConfig vlmConfig(const planning::PlannerConfig& config, const MissionBrief& brief,
                          const planning::RobotModel& robot);
 
 /// What the planner needs to know about Spot.
@@ -82,6 +95,9 @@ class PlannerTour : public sim::TourSource {
 /// A PlannerTour for `method` in `world` (config from plannerConfig, robot from `spot`).
 /// Methods with VLM use get the provider of `run` (with POSE_VLM_* from the environment
 /// applied on top when `use_environment`).
+std::unique_ptr<PlannerTour> makePlannerTour(const std::string& method, const MissionBrief& brief,
+                                             const sim::SpotParams& spot, uint64_t seed, const RunSettings& run = {},
+                                             bool use_environment = true);
 std::unique_ptr<PlannerTour> makePlannerTour(const std::string& method, const sim::SimWorld& world,
                                              const sim::SpotParams& spot, uint64_t seed, const RunSettings& run = {},
                                              bool use_environment = true);

@@ -108,12 +108,26 @@ using ObservationFn = std::function<void(const sensors::CameraFrame&, int k)>;
 /// Called after each camera frame was fused, with the object models as they now are.
 using ObjectsFn = std::function<void(const semantic::ObjectMap&, const sensors::CameraFrame&)>;
 
+/// One sensor frame as the robot produced it: the scan at `state`, and the camera frame
+/// taken with it (null when none was) with the detector's masks (null without semantic
+/// mapping). What a robot streams to the planning server.
+struct SensorFrameView {
+  double t_s;
+  const SpotState& state;
+  const sensors::LidarScan& scan;
+  const sensors::CameraFrame* camera = nullptr;
+  const std::vector<sensors::MaskInfo>* masks = nullptr;
+};
+/// Called after each frame was mapped, before the tour source is asked again.
+using FrameFn = std::function<void(const SensorFrameView&)>;
+
 /// Optional observers of a running mission.
 struct MissionHooks {
   ProgressFn progress = {};
   ScanFn on_scan = {};
   ObservationFn on_observation = {};
   ObjectsFn on_objects = {};
+  FrameFn on_frame = {};
 };
 
 /// The start pose of a mission with these options (see start_jitter_m).
