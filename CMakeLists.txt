@@ -25,7 +25,9 @@ include(Warnings)
 include(Dependencies)
 
 add_subdirectory(engine)
+add_subdirectory(proto)
 add_subdirectory(service)
+add_subdirectory(clients)
 
 if(POSE_BUILD_TESTS)
   enable_testing()

@@ -39,3 +39,11 @@ endif()
 if(NOT TARGET embree)
   message(FATAL_ERROR "embree 3 found but it did not define the `embree` target")
 endif()
+
+# The planning service: Protobuf and gRPC (C++ and the Python plugin for clients/python).
+find_package(Protobuf 3.21 REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+find_program(POSE_GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
+find_program(POSE_GRPC_PYTHON_PLUGIN grpc_python_plugin REQUIRED)
+# The Python client and its test use Debian's interpreter (python3-grpcio, python3-protobuf).
+find_program(POSE_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)

@@ -17,8 +17,10 @@ packages=(
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   # VLM sessions: the OpenAI-compatible client, and loopback test servers
   libcurl4-openssl-dev libcpp-httplib-dev
-  # the benchmark suite's figures (run with /usr/bin/python3)
-  python3-matplotlib
+  # the planning service: gRPC and Protobuf (C++), stubs generated at build time
+  libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
+  # the Python client (run with /usr/bin/python3) and the benchmark suite's figures
+  python3-grpcio python3-protobuf python3-matplotlib
   # tests and benchmarks (OctoMap is a peer in tests and benchmarks only)
   libgtest-dev libgmock-dev libbenchmark-dev liboctomap-dev
 )

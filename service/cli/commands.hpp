@@ -37,12 +37,28 @@ struct SimArgs {
   std::string vlm_provider;  // offline | openai | record | replay
   std::string vlm_url;
   std::string vlm_cache;
+  // Through a planning server (`pose robot`): the planner runs there, fed by the stream.
+  std::string server;        // host:port; empty: the planner runs in this process
+  std::string token;
+  std::string tls_ca;
+  std::string robot_name = "spot";
+  std::string record_dir;    // also record the frames sent (replay with pose robot --replay)
+  std::string replay_dir;    // stream a recording instead of running a mission
+  bool save_snapshot = false;
 };
 void addSimOptions(CLI::App* cmd, SimArgs* args);
 int runSimWith(const SimArgs& args);
 
 /// `pose sim`: mission in a simulated scene → metrics.json, CSV, PNG, PLY.
 CommandRunner addSimCommand(CLI::App& app);
+/// `pose robot`: the simulated robot drives its mission through a planning server (or
+/// replays a recording to one).
+CommandRunner addRobotCommand(CLI::App& app);
+/// Adds --server, --token, --tls-ca, --robot-name, --record, --replay, --save-snapshot.
+void addRobotOptions(CLI::App* cmd, SimArgs* args);
+
+/// `pose serve`: the planning server.
+CommandRunner addServeCommand(CLI::App& app);
 
 /// `pose bench --suite paper`: the paper's experiment → tables, figures, report.
 CommandRunner addBenchCommand(CLI::App& app);

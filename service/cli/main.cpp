@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   const pose::cli::CommandRunner sim = pose::cli::addSimCommand(app);
   const pose::cli::CommandRunner room_demo = pose::cli::addRoomDemoCommand(app);
   const pose::cli::CommandRunner bench = pose::cli::addBenchCommand(app);
+  const pose::cli::CommandRunner serve = pose::cli::addServeCommand(app);
+  const pose::cli::CommandRunner robot = pose::cli::addRobotCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -25,6 +27,8 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("sim")) return sim();
     if (app.got_subcommand("room-demo")) return room_demo();
     if (app.got_subcommand("bench")) return bench();
+    if (app.got_subcommand("serve")) return serve();
+    if (app.got_subcommand("robot")) return robot();
   } catch (const pose::Error& e) {
     std::fprintf(stderr, "pose: error: %s\n", e.what());
     return 1;

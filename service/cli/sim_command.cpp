@@ -1,5 +1,7 @@
 // `pose sim`: run a mission in a built-in or file scene and write its outputs.
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -9,14 +11,56 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "cli/commands.hpp"
+#include "pose/client/sim_robot.hpp"
 #include "pose/core/error.hpp"
+#include "pose/map/map_export.hpp"
 #include "pose/methods/methods.hpp"
 #include "pose/sim/mission_output.hpp"
 
 namespace pose::cli {
 namespace {
 
+client::ClientOptions clientOptions(const SimArgs& a) {
+  client::ClientOptions c;
+  c.target = a.server;
+  c.token = a.token;
+  if (c.token.empty()) {
+    if (const char* t = std::getenv("POSE_TOKEN")) c.token = t;
+  }
+  c.tls_root_cert_path = a.tls_ca;
+  return c;
+}
+
+void connect(client::RobotClient& rpc, const std::string& server) {
+  if (!rpc.waitForConnected(15.0)) {
+    throw IoError("cannot reach the planning server at " + server + " within 15 s (is `pose serve` running?)");
+  }
+}
+
+/// pose robot --replay DIR: stream a recorded folder to the server, export its map.
+int runReplay(const SimArgs& a) {
+  client::RobotClient rpc(clientOptions(a));
+  connect(rpc, a.server);
+  const client::ReplayResult r = client::replayRecording(rpc, a.replay_dir, a.robot_name);
+  std::printf("pose robot: replayed %zu frames of %s into session %s: %llu accepted, %llu rejected, %.2f M points\n",
+              r.frames_read, a.replay_dir.c_str(), r.session.session_id().c_str(),
+              static_cast<unsigned long long>(r.summary.frames_accepted()),
+              static_cast<unsigned long long>(r.summary.frames_rejected()),
+              static_cast<double>(r.summary.points_inserted()) / 1e6);
+  for (const std::string& why : r.summary.rejections()) std::printf("  rejected %s\n", why.c_str());
+  const v1::MapExport m = rpc.exportMap(false, true, true);
+  std::filesystem::create_directories(a.out_dir);
+  const std::filesystem::path ply = std::filesystem::path(a.out_dir) / "server_occupied_voxels.ply";
+  std::ofstream(ply, std::ios::binary) << m.occupied_ply();
+  std::printf("server map: %llu occupied, %llu free voxels; wrote %s\n",
+              static_cast<unsigned long long>(m.occupied_voxels()), static_cast<unsigned long long>(m.free_voxels()),
+              ply.c_str());
+  rpc.close(a.save_snapshot);
+  return 0;
+}
+
 int runSim(const SimArgs& a) {
+  if (!a.replay_dir.empty()) return runReplay(a);
   sim::SceneSpec spec = std::filesystem::exists(a.scene) ? sim::loadSceneFile(a.scene) : sim::loadBuiltinScene(a.scene);
   std::unique_ptr<sim::TourSource> source;
   if (a.method == "scripted") {
@@ -43,6 +87,24 @@ int runSim(const SimArgs& a) {
               spec.size_m.x(), spec.size_m.y(), spec.objects.size(), a.method.c_str(),
               static_cast<unsigned long long>(a.seed));
   const sim::SimWorld world = sim::buildWorld(std::move(spec));
+  // Through a planning server: the planner runs there, fed by this robot's frames.
+  std::unique_ptr<client::RobotClient> rpc;
+  client::RemoteTour* remote = nullptr;
+  std::unique_ptr<client::FrameRecorder> recorder;
+  if (!a.server.empty()) {
+    if (a.method == "scripted") throw InvalidArgument("pose robot: the server runs planner methods, not scripted tours");
+    rpc = std::make_unique<client::RobotClient>(clientOptions(a));
+    connect(*rpc, a.server);
+    const v1::OpenSessionRequest open =
+        client::openRequestFor(world, a.robot_name, a.method, a.seed, options, a.vlm_provider);
+    const v1::Session session = rpc->open(open);
+    std::printf("planning server %s: session %s (robot %s, method %s)\n", a.server.c_str(),
+                session.session_id().c_str(), session.robot_name().c_str(), session.method().c_str());
+    auto tour = std::make_unique<client::RemoteTour>(*rpc, a.method, spot, world.class_names);
+    remote = tour.get();
+    if (!a.record_dir.empty()) recorder = std::make_unique<client::FrameRecorder>(a.record_dir, open);
+    source = std::move(tour);
+  }
   if (!source) {  // throws for unknown names
     methods::RunSettings run;
     run.provider = vlm::ProviderConfig::fromEnvironment(vlm::ProviderConfig{});
@@ -78,9 +140,28 @@ int runSim(const SimArgs& a) {
     cv::imwrite((frames / (std::string(name) + "_rgb.png")).string(), f.rgb);
     cv::imwrite((frames / (std::string(name) + "_instance.png")).string(), sensors::colorizeInstances(f.instance));
   };
-  const sim::MissionResult r =
-      sim::runMission(world, truth, spot, *source, options, {.progress = progress, .on_observation = observation});
+  sim::MissionHooks hooks{.progress = progress, .on_observation = observation};
+  if (remote != nullptr) hooks.on_frame = remote->frameHook(recorder.get());
+  const sim::MissionResult r = sim::runMission(world, truth, spot, *source, options, hooks);
   if (tty) std::printf("\n");
+  if (rpc) {
+    const v1::StreamSummary summary = rpc->finishStream();
+    const v1::MapExport m = rpc->exportMap(false, !a.no_clouds, false);
+    std::printf("planning server: %llu frames mapped (%llu rejected), %llu occupied voxels in its map "
+                "(this robot's evaluator: %zu); %.1f s waiting on NextCommand, %.1f s encoding and sending frames\n",
+                static_cast<unsigned long long>(summary.frames_accepted()),
+                static_cast<unsigned long long>(summary.frames_rejected()),
+                static_cast<unsigned long long>(m.occupied_voxels()), r.map->countAll().occupied,
+                remote->commandWallS(), remote->streamWallS());
+    for (const std::string& why : summary.rejections()) std::printf("  rejected %s\n", why.c_str());
+    if (!a.no_clouds) {
+      std::filesystem::create_directories(a.out_dir);
+      std::ofstream(std::filesystem::path(a.out_dir) / "server_occupied_voxels.ply", std::ios::binary)
+          << m.occupied_ply();
+    }
+    rpc->close(a.save_snapshot);
+    if (recorder) std::printf("recorded %zu frames in %s\n", recorder->frames(), a.record_dir.c_str());
+  }
   sim::writeMissionOutputs(r, world, truth, a.out_dir, !a.no_clouds);
   if (!r.planner_cycle_ms.empty()) {
     const sim::CycleTimeStats c = sim::cycleTimeStats(r.planner_cycle_ms);
@@ -160,6 +241,26 @@ void addSimOptions(CLI::App* cmd, SimArgs* a) {
                   "model) | openai | record | replay (or POSE_VLM_PROVIDER)");
   cmd->add_option("--vlm-url", a->vlm_url, "OpenAI-compatible base URL, e.g. http://127.0.0.1:8080/v1 (or POSE_VLM_BASE_URL)");
   cmd->add_option("--vlm-cache", a->vlm_cache, "record/replay JSONL cache (or POSE_VLM_CACHE)");
+}
+
+void addRobotOptions(CLI::App* cmd, SimArgs* a) {
+  cmd->add_option("--server", a->server, "planning server host:port (pose serve)")->required();
+  cmd->add_option("--token", a->token, "bearer token the server requires (or POSE_TOKEN)");
+  cmd->add_option("--tls-ca", a->tls_ca, "PEM certificate to trust: connect with TLS");
+  cmd->add_option("--robot-name", a->robot_name, "this robot's name on the server")->capture_default_str();
+  cmd->add_option("--record", a->record_dir, "also write every frame sent to this folder");
+  cmd->add_option("--replay", a->replay_dir, "stream a recorded folder instead of running a mission");
+  cmd->add_flag("--save-snapshot", a->save_snapshot, "ask the server to keep this robot's map when done");
+}
+
+CommandRunner addRobotCommand(CLI::App& app) {
+  auto args = std::make_shared<SimArgs>();
+  args->method = "pose";
+  args->out_dir = "out/robot";
+  CLI::App* cmd = app.add_subcommand("robot", "Simulated robot: run a mission through a planning server");
+  addSimOptions(cmd, args.get());
+  addRobotOptions(cmd, args.get());
+  return [args] { return runSim(*args); };
 }
 
 CommandRunner addSimCommand(CLI::App& app) {

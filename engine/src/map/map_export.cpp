@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "pose/core/error.hpp"
@@ -27,8 +29,7 @@ void heightColor(double t, uint8_t* r, uint8_t* g, uint8_t* b) {
 
 }  // namespace
 
-size_t writeVoxelsPly(const OccupancyMap& map, VoxelState state,
-                      const std::filesystem::path& path) {
+std::string voxelsPly(const OccupancyMap& map, VoxelState state, size_t* count) {
   std::vector<PlyVertex> vertices;
   double z_min = INFINITY, z_max = -INFINITY;
   map.forEachKnownVoxel([&](const VoxelKey& key, int16_t raw) {
@@ -42,8 +43,7 @@ size_t writeVoxelsPly(const OccupancyMap& map, VoxelState state,
   const double span = std::max(z_max - z_min, 1e-9);
   for (PlyVertex& v : vertices) heightColor((v.z - z_min) / span, &v.r, &v.g, &v.b);
 
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw IoError("cannot open '" + path.string() + "' for writing");
+  std::ostringstream out;
   out << "ply\nformat binary_little_endian 1.0\n"
       << "comment POSE occupancy map voxel centres, resolution " << map.resolution() << " m\n"
       << "element vertex " << vertices.size() << "\n"
@@ -51,8 +51,18 @@ size_t writeVoxelsPly(const OccupancyMap& map, VoxelState state,
       << "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
   out.write(reinterpret_cast<const char*>(vertices.data()),
             static_cast<std::streamsize>(vertices.size() * sizeof(PlyVertex)));
+  if (count != nullptr) *count = vertices.size();
+  return out.str();
+}
+
+size_t writeVoxelsPly(const OccupancyMap& map, VoxelState state, const std::filesystem::path& path) {
+  size_t n = 0;
+  const std::string bytes = voxelsPly(map, state, &n);
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw IoError("cannot open '" + path.string() + "' for writing");
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   if (!out) throw IoError("write failed for '" + path.string() + "'");
-  return vertices.size();
+  return n;
 }
 
 }  // namespace pose::map

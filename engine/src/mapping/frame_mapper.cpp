@@ -79,7 +79,9 @@ std::vector<uint64_t> FrameMapper::takeTouchedBlocks() {
 
 void FrameMapper::replaceMap(map::OccupancyMap map) {
   map_ = std::make_unique<map::OccupancyMap>(std::move(map));
+  // Every block is new to whoever reads the map incrementally (the planner's caches).
   touched_.clear();
+  for (const map::BlockIndex& b : map_->sortedBlockIndices()) touched_.push_back(map::packBlock(b));
 }
 
 }  // namespace pose::mapping

@@ -88,6 +88,34 @@ RayCastResult castRay(const map::OccupancyMap& map, const Vector3d& origin_W,
   return result;
 }
 
+std::vector<RayCastResult> castRays(const map::OccupancyMap& map, std::span<const Vector3d> origins_W,
+                                    std::span<const Vector3d> directions_W, double max_range_m, UnknownPolicy policy,
+                                    bool parallel) {
+  if (origins_W.size() != directions_W.size()) {
+    throw InvalidArgument("castRays: " + std::to_string(origins_W.size()) + " origins but " +
+                          std::to_string(directions_W.size()) + " directions");
+  }
+  requireArgument(max_range_m > 0.0 && std::isfinite(max_range_m), "castRays", "max_range_m", max_range_m,
+                  "must be finite and > 0");
+  // Validate every ray first, so that a bad one is named and nothing half-done is returned.
+  for (size_t i = 0; i < origins_W.size(); ++i) {
+    const std::string what = "castRays: ray " + std::to_string(i);
+    requireOrigin(map, origins_W[i], what.c_str());
+    const double norm = directions_W[i].norm();
+    if (!(std::isfinite(norm) && norm > 0.0)) throw InvalidArgument(what + ": direction must be finite and non-zero");
+  }
+  std::vector<RayCastResult> out(origins_W.size());
+  auto cast = [&](size_t i) { out[i] = castRay(map, origins_W[i], directions_W[i], max_range_m, policy); };
+  if (parallel) {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, out.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i != r.end(); ++i) cast(i);
+    });
+  } else {
+    for (size_t i = 0; i < out.size(); ++i) cast(i);
+  }
+  return out;
+}
+
 namespace {
 
 /// Walks one ray of an unknown-count query, marking the unknown voxels it reaches.

@@ -30,6 +30,12 @@ class FormatError : public Error {
   using Error::Error;
 };
 
+/// A named thing (session, object, file entry) does not exist.
+class NotFound : public Error {
+ public:
+  using Error::Error;
+};
+
 /// The operating system refused an I/O operation.
 class IoError : public Error {
  public:

@@ -1,6 +1,7 @@
 #pragma once
 /// Export of map voxels for viewers (MeshLab, CloudCompare, Open3D).
 #include <filesystem>
+#include <string>
 
 #include "pose/map/occupancy_map.hpp"
 
@@ -11,5 +12,8 @@ namespace pose::map {
 /// Returns the number of points written. Throws IoError.
 size_t writeVoxelsPly(const OccupancyMap& map, VoxelState state,
                       const std::filesystem::path& path);
+
+/// The same PLY file's bytes (e.g. for a message); *count = points, when given.
+std::string voxelsPly(const OccupancyMap& map, VoxelState state, size_t* count = nullptr);
 
 }  // namespace pose::map

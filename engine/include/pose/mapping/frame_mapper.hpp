@@ -61,7 +61,8 @@ class FrameMapper {
   const map::OccupancyMap& map() const { return *map_; }
   semantic::ObjectMap* objects() { return objects_.get(); }
   const semantic::ObjectMap* objects() const { return objects_.get(); }
-  /// Replaces the occupancy map (a resumed session's snapshot); forgets touched blocks.
+  /// Replaces the occupancy map (a resumed session's snapshot); all its blocks count as
+  /// touched.
   void replaceMap(map::OccupancyMap map);
 
   size_t scans() const { return scans_; }

@@ -37,6 +37,13 @@ RayCastResult castRay(const map::OccupancyMap& map, const Vector3d& origin_W,
                       const Vector3d& direction_W, double max_range_m,
                       UnknownPolicy policy = UnknownPolicy::kPassThrough);
 
+/// castRay for a batch of rays (origins[i], directions[i]), spread over oneTBB threads when
+/// `parallel` (results identical). The CastRays RPC's kernel. Throws like castRay, naming
+/// the first bad ray, before casting anything.
+std::vector<RayCastResult> castRays(const map::OccupancyMap& map, std::span<const Vector3d> origins_W,
+                                    std::span<const Vector3d> directions_W, double max_range_m,
+                                    UnknownPolicy policy = UnknownPolicy::kPassThrough, bool parallel = true);
+
 struct UnknownCountOptions {
   double max_range_m = 8.0;  ///< ρ_max: rays end here
   /// When set, only unknown voxels whose centres lie in this box count, and each ray ends

@@ -1,0 +1,190 @@
+#include "pose/client/robot_client.hpp"
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+
+namespace pose::client {
+namespace {
+
+void check(const char* rpc, const grpc::Status& status) {
+  if (!status.ok()) throw RpcError(rpc, status);
+}
+
+}  // namespace
+
+RpcError::RpcError(const std::string& rpc, const grpc::Status& status)
+    : Error(rpc + " failed: " + std::to_string(static_cast<int>(status.error_code())) + " " + status.error_message()),
+      code_(status.error_code()) {}
+
+RobotClient::RobotClient(ClientOptions options) : options_(std::move(options)) {
+  std::shared_ptr<grpc::ChannelCredentials> creds;
+  if (!options_.tls_root_cert_path.empty()) {
+    std::ifstream in(options_.tls_root_cert_path, std::ios::binary);
+    if (!in) throw IoError("cannot read the TLS root certificate '" + options_.tls_root_cert_path + "'");
+    std::ostringstream pem;
+    pem << in.rdbuf();
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = pem.str();
+    creds = grpc::SslCredentials(ssl);
+  } else {
+    creds = grpc::InsecureChannelCredentials();
+  }
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(options_.max_message_bytes);
+  args.SetMaxSendMessageSize(options_.max_message_bytes);
+  channel_ = grpc::CreateCustomChannel(options_.target, creds, args);
+  sessions_ = v1::Sessions::NewStub(channel_);
+  sensors_ = v1::Sensors::NewStub(channel_);
+  planner_ = v1::Planner::NewStub(channel_);
+  queries_ = v1::Queries::NewStub(channel_);
+}
+
+RobotClient::~RobotClient() {
+  if (stream_) {
+    stream_ctx_->TryCancel();
+    (void)stream_->Finish();
+  }
+}
+
+bool RobotClient::waitForConnected(double timeout_s) {
+  return channel_->WaitForConnected(std::chrono::system_clock::now() +
+                                    std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000)));
+}
+
+void RobotClient::prepare(grpc::ClientContext* ctx, bool deadline) const {
+  if (!options_.token.empty()) ctx->AddMetadata("authorization", "Bearer " + options_.token);
+  if (deadline) {
+    ctx->set_deadline(std::chrono::system_clock::now() +
+                      std::chrono::milliseconds(static_cast<int64_t>(options_.deadline_s * 1000)));
+  }
+}
+
+v1::Session RobotClient::open(const v1::OpenSessionRequest& request) {
+  grpc::ClientContext ctx;
+  prepare(&ctx);
+  v1::Session s;
+  check("OpenSession", sessions_->OpenSession(&ctx, request, &s));
+  session_id_ = s.session_id();
+  frames_sent_ = s.frames();
+  return s;
+}
+
+void RobotClient::close(bool save_snapshot) {
+  (void)finishStream();
+  grpc::ClientContext ctx;
+  prepare(&ctx);
+  v1::CloseSessionRequest r;
+  r.set_session_id(session_id_);
+  r.set_save_snapshot(save_snapshot);
+  v1::CloseSessionResponse out;
+  check("CloseSession", sessions_->CloseSession(&ctx, r, &out));
+}
+
+void RobotClient::send(v1::SensorFrame frame) {
+  if (!stream_) {
+    stream_ctx_ = std::make_unique<grpc::ClientContext>();
+    prepare(stream_ctx_.get(), /*deadline=*/false);
+    stream_summary_.Clear();
+    stream_ = sensors_->StreamFrames(stream_ctx_.get(), &stream_summary_);
+  }
+  if (frame.session_id().empty()) frame.set_session_id(session_id_);
+  if (!stream_->Write(frame)) {  // the server ended the stream: its status says why
+    const grpc::Status status = stream_->Finish();
+    stream_.reset();
+    throw RpcError("StreamFrames", status.ok() ? grpc::Status(grpc::StatusCode::UNAVAILABLE, "stream closed") : status);
+  }
+  ++frames_sent_;
+}
+
+v1::StreamSummary RobotClient::finishStream() {
+  if (!stream_) return {};
+  stream_->WritesDone();
+  const grpc::Status status = stream_->Finish();
+  stream_.reset();
+  check("StreamFrames", status);
+  return stream_summary_;
+}
+
+v1::RobotCommand RobotClient::next(double mission_time_s, const v1::BodyState& state, bool blocked) {
+  grpc::ClientContext ctx;
+  prepare(&ctx);
+  v1::NextCommandRequest r;
+  r.set_session_id(session_id_);
+  r.set_mission_time_s(mission_time_s);
+  *r.mutable_state() = state;
+  r.set_frames_sent(frames_sent_);
+  r.set_blocked(blocked);
+  v1::RobotCommand out;
+  check("NextCommand", planner_->NextCommand(&ctx, r, &out));
+  return out;
+}
+
+v1::Tour RobotClient::tour() {
+  grpc::ClientContext ctx;
+  prepare(&ctx);
+  v1::GetTourRequest r;
+  r.set_session_id(session_id_);
+  v1::Tour out;
+  check("GetTour", planner_->GetTour(&ctx, r, &out));
+  return out;
+}
+
+v1::PlannerReport RobotClient::report() {
+  grpc::ClientContext ctx;
+  prepare(&ctx);
+  v1::GetReportRequest r;
+  r.set_session_id(session_id_);
+  v1::PlannerReport out;
+  check("GetReport", planner_->GetReport(&ctx, r, &out));
+  return out;
+}
+
+v1::MapExport RobotClient::exportMap(bool snapshot, bool ply, bool objects) {
+  grpc::ClientContext ctx;
+  prepare(&ctx);
+  v1::ExportMapRequest r;
+  r.set_session_id(session_id_);
+  r.set_include_snapshot(snapshot);
+  r.set_include_ply(ply);
+  r.set_include_objects(objects);
+  v1::MapExport out;
+  check("ExportMap", planner_->ExportMap(&ctx, r, &out));
+  return out;
+}
+
+v1::PostureCommand RobotClient::reportArrival(const v1::ArrivalReport& report) {
+  grpc::ClientContext ctx;
+  prepare(&ctx);
+  v1::ArrivalReport r = report;
+  if (r.session_id().empty()) r.set_session_id(session_id_);
+  v1::PostureCommand out;
+  check("ReportArrival", planner_->ReportArrival(&ctx, r, &out));
+  return out;
+}
+
+v1::CastRaysResponse RobotClient::castRays(const v1::CastRaysRequest& request) {
+  grpc::ClientContext ctx;
+  prepare(&ctx);
+  v1::CastRaysResponse out;
+  check("CastRays", queries_->CastRays(&ctx, request, &out));
+  return out;
+}
+
+v1::PostureGridResponse RobotClient::evaluatePostureGrid(const v1::PostureGridRequest& request) {
+  grpc::ClientContext ctx;
+  prepare(&ctx);
+  v1::PostureGridResponse out;
+  check("EvaluatePostureGrid", queries_->EvaluatePostureGrid(&ctx, request, &out));
+  return out;
+}
+
+v1::SolveTspResponse RobotClient::solveTsp(const v1::SolveTspRequest& request) {
+  grpc::ClientContext ctx;
+  prepare(&ctx);
+  v1::SolveTspResponse out;
+  check("SolveTsp", queries_->SolveTsp(&ctx, request, &out));
+  return out;
+}
+
+}  // namespace pose::client
