@@ -18,7 +18,8 @@ add_library(pose::proto ALIAS pose_proto)
 target_include_directories(pose_proto SYSTEM PUBLIC ${gen_dir})
 target_link_libraries(pose_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
-# Python: <build>/python/pose/v1/pose_pb2.py and pose_pb2_grpc.py.
+# Python: <build>/python/pose/v1/pose_pb2.py and pose_pb2_grpc.py, and a copy of the
+# clients/python wrapper package, so that PYTHONPATH=<build>/python is all a script needs.
 set(py_dir ${PROJECT_BINARY_DIR}/python)
 set(py_out ${py_dir}/pose/v1/pose_pb2.py ${py_dir}/pose/v1/pose_pb2_grpc.py)
 add_custom_command(
@@ -27,6 +28,7 @@ add_custom_command(
   COMMAND protobuf::protoc -I ${CMAKE_CURRENT_SOURCE_DIR} --python_out=${py_dir} --grpc_python_out=${py_dir}
           --plugin=protoc-gen-grpc_python=${POSE_GRPC_PYTHON_PLUGIN} ${proto_src}
   COMMAND ${CMAKE_COMMAND} -E touch ${py_dir}/pose/__init__.py ${py_dir}/pose/v1/__init__.py
-  DEPENDS ${proto_src}
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/clients/python/pose_client ${py_dir}/pose_client
+  DEPENDS ${proto_src} ${PROJECT_SOURCE_DIR}/clients/python/pose_client/__init__.py
   COMMENT "protoc: pose/v1/pose.proto (Python)")
 add_custom_target(pose_python_stubs ALL DEPENDS ${py_out})

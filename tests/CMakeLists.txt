@@ -46,3 +46,18 @@ pose_add_test(pose_eval_test
 # The end-to-end suite test drives the `pose` binary.
 add_dependencies(pose_eval_test pose)
 target_compile_definitions(pose_eval_test PRIVATE POSE_BINARY="$<TARGET_FILE:pose>")
+
+# The planning service: every RPC on loopback, missions through the server, restart.
+pose_add_test(pose_service_test
+  SOURCES service/service_rpc_test.cpp service/service_mission_test.cpp
+  DEPS pose_server pose_client nlohmann_json::nlohmann_json)
+add_dependencies(pose_service_test pose)
+target_compile_definitions(pose_service_test PRIVATE POSE_BINARY="$<TARGET_FILE:pose>"
+                           POSE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/service/data")
+
+# The Python client (Debian's python3-grpcio) against a `pose serve` it starts.
+add_test(NAME pose_python_client_test
+         COMMAND ${POSE_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/clients/python/tests/test_client.py)
+set_tests_properties(pose_python_client_test PROPERTIES
+  ENVIRONMENT "POSE_BINARY=$<TARGET_FILE:pose>;PYTHONPATH=${PROJECT_BINARY_DIR}/python"
+  TIMEOUT 300)

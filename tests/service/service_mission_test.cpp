@@ -1,0 +1,195 @@
+// Missions through the server: the same metrics.json as in-process, a server killed with
+// SIGTERM mid-mission that resumes its session's map, and a recorded folder replayed.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "common/sim_worlds.hpp"
+#include "common/test_tmp.hpp"
+#include "pose/client/sim_robot.hpp"
+#include "pose/map/map_snapshot.hpp"
+#include "pose/methods/methods.hpp"
+#include "pose/sim/mission_output.hpp"
+#include "service/test_server.hpp"
+
+extern char** environ;
+
+namespace pose::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string metricsWithoutCompute(const sim::MissionResult& r, const sim::GroundTruth& truth) {
+  nlohmann::json j = nlohmann::json::parse(sim::metricsJson(r, truth));
+  j.erase("compute");
+  return j.dump(1);
+}
+
+TEST(MissionThroughServer, SameMetricsAsInProcessForTheSameSeed) {
+  const sim::SimWorld world = oneTargetWorld();
+  const sim::SpotParams spot = sim::SpotParams::forProfile(world.spec.profile);
+  const sim::GroundTruth truth = sim::buildGroundTruth(world, spot, {});
+  sim::MissionOptions o;
+  o.seed = 2;
+  o.time_limit_s = 300.0;
+  o.start_jitter_m = 0.5;
+  o.lidar.range_noise_std_m = 0.02;
+
+  const methods::RunSettings run;  // the offline provider
+  auto local = methods::makePlannerTour("pose", world, spot, o.seed, run, /*use_environment=*/false);
+  const sim::MissionResult in_process = sim::runMission(world, truth, spot, *local, o);
+
+  TestServer ts;
+  client::RobotClient rpc(ts.clientOptions());
+  rpc.open(client::openRequestFor(world, "sim-robot", "pose", o.seed, o, "offline"));
+  client::RemoteTour remote(rpc, "pose", spot, world.class_names);
+  sim::MissionHooks hooks;
+  hooks.on_frame = remote.frameHook();
+  const sim::MissionResult through = sim::runMission(world, truth, spot, remote, o, hooks);
+  const v1::StreamSummary summary = rpc.finishStream();
+  EXPECT_EQ(summary.frames_rejected(), 0u);
+  EXPECT_EQ(summary.frames_accepted(), through.scans);
+
+  EXPECT_GT(in_process.n_post, 0);  // the run exercises postures and the VLM sessions
+  ASSERT_TRUE(in_process.vlm.has_value());
+  EXPECT_GT(in_process.vlm->consults, 0u);
+  EXPECT_EQ(metricsWithoutCompute(through, truth), metricsWithoutCompute(in_process, truth));
+  // The server's map is the robot's evaluator map, voxel for voxel.
+  EXPECT_EQ(rpc.exportMap(true, false, false).snapshot(), map::encodeSnapshot(*through.map));
+}
+
+/// `pose serve` as a child process.
+struct ServerProcess {
+  ServerProcess(const fs::path& state_dir, const fs::path& port_file) {
+    fs::remove(port_file);
+    const std::string bin = POSE_BINARY;
+    std::vector<std::string> args = {bin, "serve", "--listen", "127.0.0.1:0", "--port-file", port_file.string(),
+                                     "--state-dir", state_dir.string(), "--grace", "1"};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    const std::string log = (state_dir.parent_path() / "server.log").string();
+    posix_spawn_file_actions_addopen(&fa, 2, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    EXPECT_EQ(posix_spawn(&pid, bin.c_str(), &fa, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&fa);
+    for (int i = 0; i < 300 && !fs::exists(port_file); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::ifstream in(port_file);
+    in >> port;
+  }
+  int stop() {  // SIGTERM, then the exit status
+    kill(pid, SIGTERM);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    pid = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  ~ServerProcess() {
+    if (pid > 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  }
+  pid_t pid = -1;
+  int port = 0;
+};
+
+TEST(MissionThroughServer, SigtermSavesTheMapAndARestartedServerResumesIt) {
+  const fs::path dir = freshTmpDir("service_restart");
+  const fs::path state = dir / "state";
+  fs::create_directories(state);
+  std::string before;
+  {
+    ServerProcess server(state, dir / "port");
+    ASSERT_GT(server.port, 0);
+    client::ClientOptions co;
+    co.target = "127.0.0.1:" + std::to_string(server.port);
+    client::RobotClient c(co);
+    ASSERT_TRUE(c.waitForConnected(10));
+    c.open(openRequest("survivor"));
+    for (int k = 0; k < 3; ++k) {
+      v1::SensorFrame f = wallFrame(k);
+      f.mutable_cloud()->mutable_sensor_pose()->mutable_position()->set_y(4.0 + k);  // three viewpoints
+      c.send(f);
+    }
+    v1::BodyState at;
+    at.set_x(1.0);
+    at.set_y(5.0);
+    (void)c.next(3.0, at, false);  // mid-mission: all three frames are mapped
+    before = c.exportMap(true, false, false).snapshot();
+    EXPECT_EQ(server.stop(), 0);  // SIGTERM while the session (and its stream) is open
+  }
+  EXPECT_TRUE(fs::exists(state / "robots" / "survivor" / "map.posemap"));
+  ServerProcess again(state, dir / "port");
+  ASSERT_GT(again.port, 0);
+  client::ClientOptions co;
+  co.target = "127.0.0.1:" + std::to_string(again.port);
+  client::RobotClient c(co);
+  ASSERT_TRUE(c.waitForConnected(10));
+  v1::OpenSessionRequest r = openRequest("survivor");
+  r.set_resume(true);
+  const v1::Session s = c.open(r);
+  EXPECT_TRUE(s.resumed());
+  EXPECT_EQ(s.frames(), 3u);
+  EXPECT_EQ(c.framesSent(), 3u);
+  EXPECT_EQ(c.exportMap(true, false, false).snapshot(), before);
+  // The resumed session goes on planning from the restored map.
+  v1::BodyState at;
+  at.set_x(1.0);
+  at.set_y(5.0);
+  EXPECT_NE(c.next(4.0, at, false).kind(), v1::RobotCommand::DONE);
+  EXPECT_EQ(again.stop(), 0);
+}
+
+TEST(Replay, ARecordedFolderRebuildsTheSameMap) {
+  const fs::path dir = freshTmpDir("service_replay");
+  TestServer ts;
+  client::RobotClient live(ts.clientOptions());
+  const v1::OpenSessionRequest open = openRequest("recorder");
+  live.open(open);
+  {
+    client::FrameRecorder rec(dir / "rec", open);
+    for (int k = 0; k < 4; ++k) {
+      v1::SensorFrame f = wallFrame(k);
+      f.mutable_cloud()->mutable_sensor_pose()->mutable_position()->set_x(0.5 + 0.5 * k);
+      rec.write(f);
+      live.send(f);
+    }
+    EXPECT_EQ(rec.frames(), 4u);
+  }
+  live.finishStream();
+  client::RobotClient replayer(ts.clientOptions());
+  const client::ReplayResult r = client::replayRecording(replayer, dir / "rec", "replayer");
+  EXPECT_EQ(r.frames_read, 4u);
+  EXPECT_EQ(r.summary.frames_accepted(), 4u);
+  EXPECT_EQ(replayer.exportMap(true, false, false).snapshot(), live.exportMap(true, false, false).snapshot());
+
+  // A truncated recording is named, with the frame where it breaks.
+  std::string bytes;
+  {
+    std::ifstream in(dir / "rec" / "frames.pb", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  std::ofstream(dir / "rec" / "frames.pb", std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() - 50);
+  client::RobotClient third(ts.clientOptions());
+  try {
+    client::replayRecording(third, dir / "rec", "third");
+    ADD_FAILURE() << "truncated recording replayed";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 3"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace pose::test
