@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # POSE launcher: install missing packages -> configure -> build -> run a verb.
-#   ./pose.sh demo    the main job (writes out/demo/)
+#   ./pose.sh demo    the main job: pose serve on loopback + the simulated robot through it (out/demo/)
 #   ./pose.sh test    build and run every test with ctest
 #   ./pose.sh bench   the paper's benchmark suite (pose bench --suite paper; writes out/bench/)
 #   ./pose.sh microbench  build and run the microbenchmarks

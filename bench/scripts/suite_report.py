@@ -10,23 +10,10 @@ import json
 import os
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-COLOURS = {
-    "sedem": "#1f77b4", "sedem-5dof": "#ff7f0e", "vlm-at-arrival": "#2ca02c", "pose": "#d62728",
-    "pose-wo-vp": "#9467bd", "pose-wo-ps": "#8c564b", "pose-wo-aa": "#e377c2",
-}
+from report_common import COLOURS, draw_trajectory, load, plt
 LABELS = {"auc_o": "AUC_o", "t_eff_s": "t_eff [s]", "l_eff_m": "L_eff [m]", "n_post": "N_post",
           "c_o": "C_o", "c_s": "C_s", "tokens_k": "Tokens [k]"}
 DECIMALS = {"t_eff_s": 0, "l_eff_m": 0, "n_post": 1, "tokens_k": 1}
-
-
-def load(path):
-    with open(path) as f:
-        return json.load(f)
 
 
 def coverage_figure(suite, out):
@@ -71,23 +58,7 @@ def trajectory_figure(suite, out):
             if not path or not os.path.exists(path):
                 ax.text(0.5, 0.5, "no run", ha="center", va="center", transform=ax.transAxes)
                 continue
-            tr = load(path)
-            sx, sy = tr["size_m"]
-            ax.add_patch(plt.Rectangle((0, 0), sx, sy, fill=False, color="0.3", lw=1))
-            for o in tr["objects"]:
-                (x0, y0), (x1, y1) = o["min"], o["max"]
-                ax.add_patch(plt.Rectangle((x0, y0), x1 - x0, y1 - y0, color="black" if o["target"] else "0.8",
-                                           lw=0, zorder=1 if o["target"] else 0))
-            if tr["path"]:
-                xs, ys = zip(*tr["path"])
-                ax.plot(xs, ys, color=COLOURS.get(m["method"], "tab:blue"), lw=0.9, zorder=2)
-                ax.plot(xs[0], ys[0], "o", color="green", ms=4, zorder=3)
-            if tr["postures"]:
-                ax.plot([p["x"] for p in tr["postures"]], [p["y"] for p in tr["postures"]], "*", color="red", ms=6,
-                        zorder=4)
-            ax.set_xlim(-0.5, sx + 0.5)
-            ax.set_ylim(-0.5, sy + 0.5)
-            ax.set_aspect("equal")
+            draw_trajectory(ax, load(path), COLOURS.get(m["method"], "tab:blue"))
     fig.suptitle("Median-$C_o$ run per method\nblack: targets, red stars: postures, green: start", fontsize=9)
     fig.tight_layout()
     fig.savefig(out, dpi=110)

@@ -1,15 +1,27 @@
 // `pose room-demo`: the engine demo — simulate LiDAR scans along the built-in room's loop,
 // insert them into the occupancy map, print map statistics and throughput, write PLY.
-// `pose demo`: the main job — an autonomous `sedem` exploration and inspection mission in
-// factory_a (pose sim --method sedem).
+// `pose demo`: the main job — starts `pose serve` on a loopback port, runs the simulated robot
+// through it (pose robot) on factory_a with method pose and the offline verdict provider,
+// stops the server with SIGTERM, and writes the run's report (run_report.py).
 #include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <fstream>
+#include <thread>
+
 #include "cli/commands.hpp"
+#include "pose/core/error.hpp"
 #include "pose/map/map_export.hpp"
 #include "pose/map/map_snapshot.hpp"
 #include "pose/map/occupancy_map.hpp"
@@ -17,6 +29,8 @@
 #include "pose/sensors/lidar_model.hpp"
 #include "pose/sim/demo_world.hpp"
 #include "pose/sim/scene_spec.hpp"
+
+extern char** environ;
 
 namespace pose::cli {
 namespace {
@@ -90,16 +104,91 @@ int runDemo(const DemoArgs& args) {
   return 0;
 }
 
+/// `pose serve` as a child of this process, on a free loopback port.
+class ChildServer {
+ public:
+  explicit ChildServer(const std::filesystem::path& dir) {
+    namespace fs = std::filesystem;
+    fs::create_directories(dir);
+    const fs::path port_file = dir / "port";
+    fs::remove(port_file);
+    log_ = (dir / "server.log").string();
+    std::vector<std::string> args = {"/proc/self/exe", "serve", "--listen", "127.0.0.1:0", "--port-file",
+                                     port_file.string(), "--state-dir", (dir / "state").string()};
+    std::vector<char*> argv;
+    for (std::string& s : args) argv.push_back(s.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 2, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int rc = posix_spawn(&pid_, "/proc/self/exe", &fa, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0) throw IoError("pose demo: cannot start `pose serve`: " + std::string(std::strerror(rc)));
+    for (int i = 0; i < 600 && !fs::exists(port_file); ++i) {
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        throw IoError("pose demo: `pose serve` exited at start; see " + log_);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    std::ifstream(port_file) >> port_;
+    if (port_ <= 0) throw IoError("pose demo: `pose serve` did not report its port within 30 s; see " + log_);
+  }
+  ~ChildServer() { (void)stop(); }
+  int port() const { return port_; }
+  const std::string& log() const { return log_; }
+  /// SIGTERM (the server saves its sessions' maps), then its exit status.
+  int stop() {
+    if (pid_ <= 0) return 0;
+    kill(pid_, SIGTERM);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+
+ private:
+  pid_t pid_ = -1;
+  int port_ = 0;
+  std::string log_;
+};
+
+int runServedDemo(SimArgs a) {
+  namespace fs = std::filesystem;
+  const fs::path out = a.out_dir;
+  for (const char* stale : {"frames", "server", "vlm"}) fs::remove_all(out / stale);
+  ChildServer server(out / "server");
+  a.server = "127.0.0.1:" + std::to_string(server.port());
+  std::printf("pose demo: planning server `pose serve` on %s (log: %s)\n", a.server.c_str(), server.log().c_str());
+  std::fflush(stdout);
+  const int rc = runSimWith(a);
+  const int server_rc = server.stop();
+  std::printf("pose demo: server stopped with SIGTERM (exit %d)\n", server_rc);
+  std::fflush(stdout);  // before the report script writes to the same stdout
+  if (rc != 0 || server_rc != 0) return rc != 0 ? rc : server_rc;
+  const std::string src = POSE_SOURCE_DIR;
+  const std::string cmd = "/usr/bin/python3 '" + src + "/bench/scripts/run_report.py' '" + out.string() + "' '" + src +
+                          "/bench/paper/paper_results.json'";
+  if (std::system(cmd.c_str()) != 0) {
+    std::printf("pose demo: report not drawn (needs /usr/bin/python3 with python3-matplotlib); outputs are in %s\n",
+                out.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 CommandRunner addDemoCommand(CLI::App& app) {
   auto args = std::make_shared<SimArgs>();
   args->scene = "factory_a";
-  args->method = "sedem";
+  args->method = "pose";
+  args->vlm_provider = "offline";
   args->out_dir = "out/demo";
-  CLI::App* cmd = app.add_subcommand("demo", "Main demo: autonomous sedem exploration mission in factory_a");
+  CLI::App* cmd = app.add_subcommand(
+      "demo", "Main demo: pose serve on loopback, the simulated robot's pose mission in factory_a through it");
   addSimOptions(cmd, args.get());
-  return [args] { return runSimWith(*args); };
+  return [args] { return runServedDemo(*args); };
 }
 
 CommandRunner addRoomDemoCommand(CLI::App& app) {

@@ -175,10 +175,11 @@ int runSim(const SimArgs& a) {
     }
   }
   if (r.vlm) {
+    const std::string calls = rpc ? "saved by the server under its --state-dir" : "in " + a.out_dir + "/vlm";
     std::printf("vlm: %s; %zu sessions, %zu consults, %zu heartbeats, %zu arrival calls, %zu failed; %.1f k tokens%s "
-                "by t_eff (calls in %s/vlm)\n",
+                "by t_eff (calls %s)\n",
                 r.vlm->provider.c_str(), r.vlm->sessions, r.vlm->consults, r.vlm->heartbeats, r.vlm->arrivals,
-                r.vlm->failures, r.tokens_k, r.vlm->tokens_estimated ? " (estimated)" : "", a.out_dir.c_str());
+                r.vlm->failures, r.tokens_k, r.vlm->tokens_estimated ? " (estimated)" : "", calls.c_str());
   }
   std::printf("end: %s at %.0f s; t_eff %.0f s, C_o %.1f %%, C_s %.1f %%, AUC_o %.3f, %.0f m, %d postures\n",
               r.end_reason.c_str(), r.t_end_s, r.t_eff_s, 100 * r.c_o, 100 * r.c_s, r.auc_o_own, r.l_eff_m,

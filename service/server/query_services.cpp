@@ -1,5 +1,6 @@
 // Queries: the performance-critical kernels as RPCs, on a session's map or a snapshot.
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "pose/map/map_snapshot.hpp"
@@ -54,34 +55,34 @@ planning::PostureGridOptions postureOptions(ServerState& state, const v1::Postur
 grpc::ServerUnaryReactor* QueriesService::CastRays(grpc::CallbackServerContext* ctx, const v1::CastRaysRequest* r,
                                                    v1::CastRaysResponse* out) {
   return unaryCall(state_, ctx, "CastRays", [&] {
-    const std::vector<wire::Ray> rays = wire::decodeRays(r->rays(), "rays");
+    std::vector<Vector3d> origins, dirs;
+    wire::decodeRays(r->rays(), "rays", &origins, &dirs);
     if (!std::isfinite(r->max_range_m()) || r->max_range_m() < 0) {
       throw InvalidArgument("max_range_m must be finite and >= 0 (0: 8 m)");
     }
     const double range = r->max_range_m() == 0 ? 8.0 : r->max_range_m();
-    std::vector<Vector3d> origins(rays.size()), dirs(rays.size());
-    for (size_t i = 0; i < rays.size(); ++i) {
-      origins[i] = rays[i].origin;
-      dirs[i] = rays[i].direction;
-    }
     const auto policy = r->stop_at_unknown() ? raycast::UnknownPolicy::kStop : raycast::UnknownPolicy::kPassThrough;
-    withRequestMap(state_, r->map(), [&](const map::OccupancyMap& m) {
-      const std::vector<raycast::RayCastResult> res = raycast::castRays(m, origins, dirs, range, policy);
-      out->mutable_outcomes()->Reserve(static_cast<int>(res.size()));
-      out->mutable_distances_m()->Reserve(static_cast<int>(res.size()));
-      std::string* keys = out->mutable_keys();
-      keys->resize(12 * res.size());
-      for (size_t i = 0; i < res.size(); ++i) {
-        const auto o = res[i].outcome;
-        out->add_outcomes(o == raycast::RayCastResult::Outcome::kOccupied  ? v1::CastRaysResponse::OCCUPIED
-                          : o == raycast::RayCastResult::Outcome::kUnknown ? v1::CastRaysResponse::UNKNOWN
-                                                                           : v1::CastRaysResponse::NO_HIT);
-        out->add_distances_m(static_cast<float>(res[i].distance_m));
-        const int32_t k[3] = {static_cast<int32_t>(res[i].key.x()), static_cast<int32_t>(res[i].key.y()),
-                              static_cast<int32_t>(res[i].key.z())};
-        std::memcpy(keys->data() + 12 * i, k, 12);
-      }
-    });
+    std::vector<raycast::RayCastResult> res;
+    withRequestMap(state_, r->map(),
+                   [&](const map::OccupancyMap& m) { res = raycast::castRays(m, origins, dirs, range, policy); });
+    // Fill the packed arrays in place (no per-element appends).
+    const int n = static_cast<int>(res.size());
+    out->mutable_outcomes()->Resize(n, v1::CastRaysResponse::NO_HIT);
+    out->mutable_distances_m()->Resize(n, 0.0f);
+    int* outcomes = out->mutable_outcomes()->mutable_data();
+    float* distances = out->mutable_distances_m()->mutable_data();
+    std::string* keys = out->mutable_keys();
+    keys->resize(12 * res.size());
+    for (int i = 0; i < n; ++i) {
+      const raycast::RayCastResult& c = res[static_cast<size_t>(i)];
+      outcomes[i] = c.outcome == raycast::RayCastResult::Outcome::kOccupied  ? v1::CastRaysResponse::OCCUPIED
+                    : c.outcome == raycast::RayCastResult::Outcome::kUnknown ? v1::CastRaysResponse::UNKNOWN
+                                                                             : v1::CastRaysResponse::NO_HIT;
+      distances[i] = static_cast<float>(c.distance_m);
+      const int32_t k[3] = {static_cast<int32_t>(c.key.x()), static_cast<int32_t>(c.key.y()),
+                            static_cast<int32_t>(c.key.z())};
+      std::memcpy(keys->data() + 12 * static_cast<size_t>(i), k, 12);
+    }
   });
 }
 

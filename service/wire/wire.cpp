@@ -298,24 +298,33 @@ cv::Mat decodeMasks(const v1::InstanceMask& mask, const std::vector<std::string>
   return instance;
 }
 
-std::vector<Ray> decodeRays(const std::string& bytes, const std::string& field) {
+void decodeRays(const std::string& bytes, const std::string& field, std::vector<Vector3d>* origins,
+                std::vector<Vector3d>* directions) {
   if (bytes.size() % 24 != 0) {
     throw InvalidArgument(field + " has " + std::to_string(bytes.size()) + " bytes, not a multiple of 24");
   }
   const size_t n = bytes.size() / 24;
-  std::vector<Ray> rays(n);
+  origins->resize(n);
+  directions->resize(n);
   for (size_t i = 0; i < n; ++i) {
     float v[6];
     std::memcpy(v, bytes.data() + 24 * i, 24);
     for (float x : v) {
       if (!std::isfinite(x)) throw InvalidArgument(field + ": ray " + std::to_string(i) + " has a non-finite value");
     }
-    rays[i].origin = Vector3d(v[0], v[1], v[2]);
-    rays[i].direction = Vector3d(v[3], v[4], v[5]);
-    if (rays[i].direction.squaredNorm() == 0.0) {
+    (*origins)[i] = Vector3d(v[0], v[1], v[2]);
+    (*directions)[i] = Vector3d(v[3], v[4], v[5]);
+    if (v[3] == 0.0f && v[4] == 0.0f && v[5] == 0.0f) {
       throw InvalidArgument(field + ": ray " + std::to_string(i) + " has a zero direction");
     }
   }
+}
+
+std::vector<Ray> decodeRays(const std::string& bytes, const std::string& field) {
+  std::vector<Vector3d> o, d;
+  decodeRays(bytes, field, &o, &d);
+  std::vector<Ray> rays(o.size());
+  for (size_t i = 0; i < o.size(); ++i) rays[i] = {o[i], d[i]};
   return rays;
 }
 

@@ -69,6 +69,9 @@ struct Ray {
 /// 24-byte little-endian float32 records (ox, oy, oz, dx, dy, dz). Throws for a size that is
 /// not a multiple of 24, a non-finite value or a zero direction (naming the ray).
 std::vector<Ray> decodeRays(const std::string& bytes, const std::string& field);
+/// The same, straight into origin and direction arrays (the CastRays kernel's input).
+void decodeRays(const std::string& bytes, const std::string& field, std::vector<Vector3d>* origins,
+                std::vector<Vector3d>* directions);
 std::string encodeRays(std::span<const Ray> rays);
 
 // --- commands ---------------------------------------------------------------------------

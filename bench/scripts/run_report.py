@@ -1,0 +1,132 @@
+#!/usr/bin/python3
+"""Report of one mission folder (pose sim / pose robot / pose demo output).
+
+usage: run_report.py DIR [PAPER_JSON]
+writes DIR/coverage.png, DIR/trajectory.png and DIR/report.html; prints a summary table
+(with the paper's Table I/II row for the same scene and method when PAPER_JSON has one).
+Needs Debian's python3-matplotlib (run with /usr/bin/python3).
+"""
+import glob
+import html
+import os
+import sys
+
+from report_common import COLOURS, draw_trajectory, load, plt
+
+ROWS = [("t_eff_s", "t_eff [s]", "{:.0f}"), ("l_eff_m", "L_eff [m]", "{:.1f}"), ("n_post", "N_post", "{:.0f}"),
+        ("c_o", "C_o", "{:.3f}"), ("c_s", "C_s", "{:.3f}"), ("tokens_k", "Tokens [k]", "{:.1f}"),
+        ("auc_o_own", "AUC_o (own t_eff)", "{:.3f}")]
+
+
+def paper_row(paper, scene, method):
+    for table in ("table1", "table2"):
+        row = paper.get(table, {}).get(scene, {}).get(method)
+        if row:
+            return table, row
+    return None, None
+
+
+def coverage_figure(m, out):
+    ts = m["timeseries"]
+    t = [s["t"] for s in ts]
+    fig, ax = plt.subplots(figsize=(7, 3.2))
+    ax.plot(t, [s["c_o"] for s in ts], color="#d62728", lw=1.6, label="object-surface coverage $C_o$")
+    ax.plot(t, [s["c_s"] for s in ts], color="#1f77b4", lw=1.6, label="scene coverage $C_s$")
+    ax.axvline(m["t_eff_s"], color="0.4", ls="--", lw=1, label=f't_eff = {m["t_eff_s"]:.0f} s')
+    ax.set_ylim(0, 1)
+    ax.set_xlim(0, max(t) if t else 1)
+    ax.set_xlabel("time [s]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    ax.set_title(f'{m["scene"]}, {m["method"]}, seed {m["seed"]}', fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def trajectory_figure(tr, method, out):
+    fig, ax = plt.subplots(figsize=(6.5, 6.5))
+    draw_trajectory(ax, tr, COLOURS.get(method, "tab:blue"), arrows=True)
+    ax.set_title("top-down trajectory: black targets, red stars postures (heading, pitch/roll deg), green start",
+                 fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def main():
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    d = sys.argv[1]
+    paper = load(sys.argv[2]) if len(sys.argv) > 2 and os.path.exists(sys.argv[2]) else {}
+    m = load(os.path.join(d, "metrics.json"))
+    coverage_figure(m, os.path.join(d, "coverage.png"))
+    tr_path = os.path.join(d, "trajectory.json")
+    if os.path.exists(tr_path):
+        trajectory_figure(load(tr_path), m["method"], os.path.join(d, "trajectory.png"))
+    table, prow = paper_row(paper, m["scene"], m["method"])
+
+    # Summary on the terminal.
+    print(f'\n  {m["scene"]} / {m["method"]} / seed {m["seed"]}: {m["end_reason"]}'
+          f'{" (finished by the termination rule)" if m["finished"] else ""}')
+    print(f'  {"metric":<20}{"this run":>12}{"paper (mean ± std)":>24}')
+    for key, label, f in ROWS:
+        v = m.get(key)
+        ours = "--" if v is None else f.format(v)
+        p = prow.get(key) if prow and key in prow else None
+        ps = "" if p is None else f"{f.format(p[0])} ± {f.format(p[1])}"
+        print(f"  {label:<20}{ours:>12}{ps:>24}")
+    if prow:
+        print(f'  (paper: {"Table I" if table == "table1" else "Table II"}, {m["scene"]}, {m["method"]}; '
+              "AUC_o there is over a common horizon across methods, not comparable to one run's own)")
+    vlm = m.get("vlm")
+    if vlm:
+        print(f'  VLM: {vlm["provider"]}; '
+              f'{vlm["consults"]} consults, {vlm["heartbeats"]} heartbeats, {vlm["arrivals"]} arrival calls, {vlm["failed_calls"]} failed')
+
+    # The page.
+    rows = []
+    for key, label, f in ROWS:
+        v = m.get(key)
+        p = prow.get(key) if prow and key in prow else None
+        rows.append(f"<tr><td>{label}</td><td>{'--' if v is None else f.format(v)}</td>"
+                    f"<td>{'' if p is None else f.format(p[0]) + ' ± ' + f.format(p[1])}</td></tr>")
+    frames = sorted(glob.glob(os.path.join(d, "frames", "obs_*_rgb.png")))[:6]
+    plys = sorted(os.path.basename(p) for p in glob.glob(os.path.join(d, "*.ply")))
+    parts = ["<!doctype html><html><head><meta charset='utf-8'><title>POSE mission report</title><style>",
+             "body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}",
+             "table{border-collapse:collapse;font-size:14px}td,th{border:1px solid #ccc;padding:3px 8px}",
+             "img{max-width:100%}.frames img{width:32%;margin:0.3%}</style></head><body>",
+             f'<h1>POSE mission: {html.escape(m["scene"])}, method {html.escape(m["method"])}, seed {m["seed"]}</h1>',
+             f'<p>End: <b>{html.escape(m["end_reason"])}</b>'
+             f'{" (termination rule)" if m["finished"] else ""}; collisions cut short: {m.get("collisions", 0)}. '
+             f'C_o from {html.escape(m.get("c_o_source", "?"))}.</p>',
+             "<h2>Summary</h2><table><tr><th>metric</th><th>this run</th><th>paper (mean ± std)</th></tr>",
+             *rows, "</table>"]
+    if prow:
+        parts.append(f'<p><small>Paper: {"Table I" if table == "table1" else "Table II"} row for this scene and '
+                     "method; its AUC_o is over a horizon common to all methods. "
+                     f'{html.escape(paper.get("source", ""))}</small></p>')
+    if vlm:
+        parts.append(f'<p>VLM provider: {html.escape(vlm["provider"])}; '
+                     f'{vlm["sessions"]} sessions, {vlm["consults"]} consults, {vlm["heartbeats"]} heartbeats, '
+                     f'{vlm["arrivals"]} arrival calls, {vlm["failed_calls"]} failed; tokens '
+                     f'{"estimated" if vlm["tokens_estimated"] else "as reported"}.</p>')
+    parts.append("<h2>Coverage over time</h2><img src='coverage.png'>")
+    if os.path.exists(os.path.join(d, "trajectory.png")):
+        parts.append("<h2>Trajectory and postures</h2><img src='trajectory.png'>")
+    if os.path.exists(os.path.join(d, "topdown.png")):
+        parts.append("<h2>Map (top-down)</h2><img src='topdown.png'>")
+    if frames:
+        parts.append("<h2>Posture observations (first panoramas)</h2><div class='frames'>" +
+                     "".join(f"<img src='{html.escape(os.path.relpath(p, d))}'>" for p in frames) + "</div>")
+    links = [f"<a href='{p}'>{p}</a>" for p in ["metrics.json", "timeseries.csv", "events.log", "objects.json", *plys]
+             if os.path.exists(os.path.join(d, p))]
+    parts.append("<h2>Files</h2><p>" + " · ".join(links) + "</p></body></html>")
+    with open(os.path.join(d, "report.html"), "w") as f:
+        f.write("\n".join(parts))
+    print(f"\nrun_report: wrote {d}/report.html, coverage.png, trajectory.png")
+
+
+if __name__ == "__main__":
+    main()
