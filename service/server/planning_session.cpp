@@ -271,6 +271,7 @@ v1::RobotCommand PlanningSession::nextCommand(const v1::NextCommandRequest& r) {
     const uint64_t version = planner_->cycleTimesMs().size();
     if (version != tour_version_) {
       tour_version_ = version;
+      tour_planned_unix_ms_ = unixMs();
       for (const auto& [h, f] : watchers_) notify.push_back(f);
     }
     out.set_tour_version(tour_version_);
@@ -284,8 +285,8 @@ v1::Tour PlanningSession::tour() const {
   v1::Tour t;
   t.set_session_id(id_);
   t.set_version(tour_version_);
-  const int64_t now = unixMs();
-  t.mutable_planned()->set_seconds(now / 1000);
+  t.mutable_planned()->set_seconds(tour_planned_unix_ms_ / 1000);
+  t.mutable_planned()->set_nanos(static_cast<int32_t>(tour_planned_unix_ms_ % 1000) * 1000000);
   const planning::Plan& plan = planner_->executor().lastPlan();
   for (const planning::Viewpoint& v : plan.tour) *t.add_viewpoints() = toWire(v);
   t.set_cost_s(plan.stats.tour_cost);

@@ -122,6 +122,7 @@ class PlanningSession {
   bool resumed_ = false;
   std::string end_reason_;
   uint64_t tour_version_ = 0;
+  int64_t tour_planned_unix_ms_ = 0;
   std::map<uint64_t, Waiter> waiters_;  // by ticket
   std::map<uint64_t, std::function<void(uint64_t)>> watchers_;
   uint64_t next_ticket_ = 1;

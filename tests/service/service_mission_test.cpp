@@ -95,6 +95,11 @@ struct ServerProcess {
     pid = -1;
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
+  client::ClientOptions clientOptions() const {
+    client::ClientOptions co;
+    co.target = "127.0.0.1:" + std::to_string(port);
+    return co;
+  }
   ~ServerProcess() {
     if (pid > 0) {
       kill(pid, SIGKILL);
@@ -113,9 +118,7 @@ TEST(MissionThroughServer, SigtermSavesTheMapAndARestartedServerResumesIt) {
   {
     ServerProcess server(state, dir / "port");
     ASSERT_GT(server.port, 0);
-    client::ClientOptions co;
-    co.target = "127.0.0.1:" + std::to_string(server.port);
-    client::RobotClient c(co);
+    client::RobotClient c(server.clientOptions());
     ASSERT_TRUE(c.waitForConnected(10));
     c.open(openRequest("survivor"));
     for (int k = 0; k < 3; ++k) {
@@ -133,9 +136,7 @@ TEST(MissionThroughServer, SigtermSavesTheMapAndARestartedServerResumesIt) {
   EXPECT_TRUE(fs::exists(state / "robots" / "survivor" / "map.posemap"));
   ServerProcess again(state, dir / "port");
   ASSERT_GT(again.port, 0);
-  client::ClientOptions co;
-  co.target = "127.0.0.1:" + std::to_string(again.port);
-  client::RobotClient c(co);
+  client::RobotClient c(again.clientOptions());
   ASSERT_TRUE(c.waitForConnected(10));
   v1::OpenSessionRequest r = openRequest("survivor");
   r.set_resume(true);

@@ -336,6 +336,50 @@ grpc::Status healthCheck(const std::shared_ptr<grpc::Channel>& channel, std::str
   return status;
 }
 
+/// One round of grpc.reflection.v1alpha.ServerReflectionInfo: list_services (field 7, "").
+std::string reflectionListServices(const std::shared_ptr<grpc::Channel>& channel) {
+  grpc::GenericStub stub(channel);
+  grpc::CompletionQueue cq;
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  auto await = [&cq] {
+    void* tag = nullptr;
+    bool ok = false;
+    cq.Next(&tag, &ok);
+    return ok;
+  };
+  auto call = stub.PrepareCall(&ctx, "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo", &cq);
+  call->StartCall(reinterpret_cast<void*>(1));
+  if (!await()) return "";
+  grpc::Slice list("\x3a\x00", 2);
+  grpc::ByteBuffer request(&list, 1), reply;
+  call->Write(request, reinterpret_cast<void*>(2));
+  await();
+  call->WritesDone(reinterpret_cast<void*>(3));
+  await();
+  call->Read(&reply, reinterpret_cast<void*>(4));
+  std::string out;
+  if (await()) {
+    std::vector<grpc::Slice> slices;
+    (void)reply.Dump(&slices);
+    for (const auto& s : slices) out.append(reinterpret_cast<const char*>(s.begin()), s.size());
+  }
+  grpc::Status status;
+  call->Finish(&status, reinterpret_cast<void*>(5));
+  await();
+  return out;
+}
+
+TEST(Reflection, ListsThePoseServices) {
+  TestServer ts;
+  RobotClient c(ts.clientOptions());
+  const std::string services = reflectionListServices(c.channel());
+  for (const char* name : {"pose.v1.Sessions", "pose.v1.Sensors", "pose.v1.Queries", "pose.v1.Planner",
+                           "grpc.health.v1.Health"}) {
+    EXPECT_NE(services.find(name), std::string::npos) << name << " not listed";
+  }
+}
+
 TEST(Auth, TokenIsRequiredButHealthStaysOpen) {
   service::ServerOptions o;
   o.token = "s3cret";
