@@ -65,7 +65,30 @@ TEST(MissionThroughServer, SameMetricsAsInProcessForTheSameSeed) {
   EXPECT_GT(in_process.vlm->consults, 0u);
   EXPECT_EQ(metricsWithoutCompute(through, truth), metricsWithoutCompute(in_process, truth));
   // The server's map is the robot's evaluator map, voxel for voxel.
-  EXPECT_EQ(rpc.exportMap(true, false, false).snapshot(), map::encodeSnapshot(*through.map));
+  const v1::MapExport exported = rpc.exportMap(true, false, true);
+  EXPECT_EQ(exported.snapshot(), map::encodeSnapshot(*through.map));
+
+  // ReportArrival for the target the server modelled, from where the robot stopped: the
+  // posture of eq. (4), aim-aligned for pose.
+  const nlohmann::json objects = nlohmann::json::parse(exported.objects_json());
+  uint32_t target = 0;
+  size_t most = 0;
+  for (const auto& obj : objects["objects"]) {
+    if (obj["class"] == "machine" && obj["voxels"].get<size_t>() > most) {
+      most = obj["voxels"].get<size_t>();
+      target = obj["id"].get<uint32_t>();
+    }
+  }
+  ASSERT_GT(most, 0u) << exported.objects_json().substr(0, 400);
+  v1::ArrivalReport arrival;
+  arrival.set_object_id(target);
+  *arrival.mutable_body_pose() = wire::toWire(through.path.back().bodyPose(spot));
+  const v1::PostureCommand posture = rpc.reportArrival(arrival);
+  EXPECT_GT(posture.hold_s(), 0.0);
+  EXPECT_FALSE(posture.reason().empty());
+  if (posture.tilt()) {
+    EXPECT_NE(posture.reason().find("aim-aligned"), std::string::npos) << posture.reason();
+  }
 }
 
 /// `pose serve` as a child process.

@@ -256,6 +256,14 @@ TEST(Planner, CommandsToursArrivalsAndExports) {
     v1::Tour first;
     ASSERT_TRUE(reader->Read(&first));
     EXPECT_EQ(first.version(), tour.version());
+    // A later planning cycle is pushed to the watcher.
+    for (int k = 0; k < 20 && c.tour().version() == first.version(); ++k) {
+      (void)c.next(10.0 + k, at, false);
+    }
+    ASSERT_GT(c.tour().version(), first.version());
+    v1::Tour later;
+    ASSERT_TRUE(reader->Read(&later));
+    EXPECT_GT(later.version(), first.version());
     ctx.TryCancel();
     (void)reader->Finish();
   }
