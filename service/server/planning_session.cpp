@@ -149,12 +149,14 @@ DecodedFrame PlanningSession::decode(const v1::SensorFrame& f) const {
       throw InvalidArgument("images[0].camera_model '" + im.camera_model() +
                             "' is not supported by this server (equirectangular)");
     }
-    d.rgb = wire::decodeImage(im, CV_8UC3, "images[0]");
-    if (d.rgb.cols != settings_.panorama_width || d.rgb.rows != settings_.panorama_height) {
-      throw InvalidArgument("images[0] is " + std::to_string(d.rgb.cols) + " x " + std::to_string(d.rgb.rows) +
-                            "; this session's panoramas are " + std::to_string(settings_.panorama_width) + " x " +
+    if (static_cast<int>(im.width()) != settings_.panorama_width ||
+        static_cast<int>(im.height()) != settings_.panorama_height) {  // before decoding anything
+      throw InvalidArgument("images[0] is declared " + std::to_string(im.width()) + " x " +
+                            std::to_string(im.height()) + "; this session's panoramas are " +
+                            std::to_string(settings_.panorama_width) + " x " +
                             std::to_string(settings_.panorama_height));
     }
+    d.rgb = wire::decodeImage(im, CV_8UC3, "images[0]");
     d.T_W_C = wire::cameraPose(im, "images[0]");
     d.has_image = true;
   }

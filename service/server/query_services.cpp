@@ -13,7 +13,12 @@
 namespace pose::service {
 namespace {
 
-constexpr uint32_t kMaxTspNodes = 2000;  // n² costs: 32 MB of doubles, within the message limit
+// Deliberate limits: a request within the message size must not buy unbounded work.
+constexpr uint32_t kMaxTspNodes = 2000;      // n² costs: 32 MB of doubles, within the message limit
+constexpr double kMaxRayRangeM = 200.0;      // CastRays: 2000 voxel steps per ray at 0.1 m
+constexpr int kMaxPostureQueries = 1000;     // EvaluatePostureGrid: ~30 ms each on one core
+constexpr int kMaxPostureGrid = 400;         // |Θ| x |Φ|
+constexpr double kMaxPostureRangeM = 50.0;
 
 /// Runs f(map) on the map a request names: the session's (under its lock) or a snapshot's.
 void withRequestMap(ServerState& state, const v1::MapSource& source,
@@ -47,6 +52,14 @@ planning::PostureGridOptions postureOptions(ServerState& state, const v1::Postur
   for (double v : {w.half_fov_deg(), w.range_m(), w.box_inflation_m()}) {
     if (!std::isfinite(v) || v < 0) throw InvalidArgument("options: half_fov_deg, range_m and box_inflation_m must be finite and >= 0");
   }
+  if (o.range_m > kMaxPostureRangeM) {
+    throw InvalidArgument("options.range_m " + std::to_string(o.range_m) + " exceeds " + std::to_string(kMaxPostureRangeM));
+  }
+  if (o.half_fov_rad > 90.0 * kDegToRad) throw InvalidArgument("options.half_fov_deg exceeds 90");
+  if (o.pitches_rad.size() * o.rolls_rad.size() > static_cast<size_t>(kMaxPostureGrid)) {
+    throw InvalidArgument("options: " + std::to_string(o.pitches_rad.size() * o.rolls_rad.size()) +
+                          " postures exceed " + std::to_string(kMaxPostureGrid));
+  }
   return o;
 }
 
@@ -57,8 +70,9 @@ grpc::ServerUnaryReactor* QueriesService::CastRays(grpc::CallbackServerContext* 
   return unaryCall(state_, ctx, "CastRays", [&] {
     std::vector<Vector3d> origins, dirs;
     wire::decodeRays(r->rays(), "rays", &origins, &dirs);
-    if (!std::isfinite(r->max_range_m()) || r->max_range_m() < 0) {
-      throw InvalidArgument("max_range_m must be finite and >= 0 (0: 8 m)");
+    if (!std::isfinite(r->max_range_m()) || r->max_range_m() < 0 || r->max_range_m() > kMaxRayRangeM) {
+      throw InvalidArgument("max_range_m " + std::to_string(r->max_range_m()) + " must be in [0, " +
+                            std::to_string(kMaxRayRangeM) + "] (0: 8 m)");
     }
     const double range = r->max_range_m() == 0 ? 8.0 : r->max_range_m();
     const auto policy = r->stop_at_unknown() ? raycast::UnknownPolicy::kStop : raycast::UnknownPolicy::kPassThrough;
@@ -91,6 +105,10 @@ grpc::ServerUnaryReactor* QueriesService::EvaluatePostureGrid(grpc::CallbackServ
                                                               v1::PostureGridResponse* out) {
   return unaryCall(state_, ctx, "EvaluatePostureGrid", [&] {
     if (r->queries_size() == 0) throw InvalidArgument("queries: at least one candidate is needed");
+    if (r->queries_size() > kMaxPostureQueries) {
+      throw InvalidArgument("queries: " + std::to_string(r->queries_size()) + " candidates exceed " +
+                            std::to_string(kMaxPostureQueries) + " per call");
+    }
     std::vector<planning::PostureQuery> queries;
     for (int i = 0; i < r->queries_size(); ++i) {
       const v1::PostureQuery& q = r->queries(i);

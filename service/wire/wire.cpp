@@ -17,6 +17,8 @@ static_assert(std::endian::native == std::endian::little, "the wire format is li
 
 bool finite(double v) { return std::isfinite(v); }
 
+constexpr uint32_t kMaxImageSide = 16384;
+
 void requireFinite(double v, const std::string& field) {
   if (!finite(v)) throw InvalidArgument(field + " is not finite (" + std::to_string(v) + ")");
 }
@@ -205,6 +207,25 @@ cv::Mat decodeImage(const v1::Image& image, int cv_type, const std::string& fiel
     throw InvalidArgument(field + ".encoding must be PNG or JPEG");
   }
   if (image.data().empty()) throw InvalidArgument(field + ".data is empty");
+  if (image.width() == 0 || image.height() == 0 || image.width() > kMaxImageSide || image.height() > kMaxImageSide) {
+    throw InvalidArgument(field + ": width and height must be in [1, " + std::to_string(kMaxImageSide) + "] (got " +
+                          std::to_string(image.width()) + " x " + std::to_string(image.height()) + ")");
+  }
+  // A PNG states its size in the IHDR chunk: check it before decoding, so that a small
+  // message cannot make the server inflate a huge image.
+  const std::string& d = image.data();
+  if (image.encoding() == v1::Image::PNG && d.size() >= 24 && d.compare(12, 4, "IHDR") == 0) {
+    auto be32 = [&](size_t at) {
+      return (static_cast<uint32_t>(static_cast<uint8_t>(d[at])) << 24) |
+             (static_cast<uint32_t>(static_cast<uint8_t>(d[at + 1])) << 16) |
+             (static_cast<uint32_t>(static_cast<uint8_t>(d[at + 2])) << 8) | static_cast<uint32_t>(static_cast<uint8_t>(d[at + 3]));
+    };
+    if (be32(16) != image.width() || be32(20) != image.height()) {
+      throw InvalidArgument(field + ": the PNG is " + std::to_string(be32(16)) + " x " + std::to_string(be32(20)) +
+                            ", not the declared " + std::to_string(image.width()) + " x " +
+                            std::to_string(image.height()));
+    }
+  }
   const cv::Mat raw(1, static_cast<int>(image.data().size()), CV_8UC1, const_cast<char*>(image.data().data()));
   const int flags = cv_type == CV_16UC1 ? cv::IMREAD_UNCHANGED : cv::IMREAD_COLOR;
   cv::Mat m;

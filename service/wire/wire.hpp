@@ -44,8 +44,9 @@ std::vector<Vector3f> decodePoints(const v1::PointCloud& cloud, const std::strin
 // --- images -----------------------------------------------------------------------------
 /// PNG-encodes `image` (8-bit 1/3 channels or 16-bit 1 channel) into `out`.
 void encodePng(const cv::Mat& image, v1::Image* out);
-/// Decodes a PNG or JPEG; checks width/height against the declared ones and that the
-/// result has `cv_type` (CV_8UC3 colour or CV_16UC1 ids). Throws naming `field`.
+/// Decodes a PNG or JPEG; checks width/height against the declared ones (for a PNG before
+/// decoding, from its header; each side at most 16384) and that the result has `cv_type`
+/// (CV_8UC3 colour or CV_16UC1 ids). Throws naming `field`.
 cv::Mat decodeImage(const v1::Image& image, int cv_type, const std::string& field);
 /// Sets both camera_pose and the exact transform_w_c.
 void setCameraPose(const Isometry3d& T_W_C, v1::Image* out);

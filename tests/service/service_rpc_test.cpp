@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include <grpcpp/generic/generic_stub.h>
+#include <opencv2/core.hpp>
 
 #include "pose/map/map_snapshot.hpp"
 #include "service/test_server.hpp"
@@ -101,7 +102,14 @@ TEST(Sensors, BadFramesAreRejectedWithReasonsAndGoodOnesKept) {
   v1::Image* im = bad_png.add_images();
   im->set_encoding(v1::Image::PNG);
   im->set_data("not a png");
+  im->set_width(1024);
+  im->set_height(512);
   c.send(bad_png);
+  v1::SensorFrame size_lie = wallFrame(1.0);  // a small PNG that claims the panorama's size
+  wire::encodePng(cv::Mat(16, 16, CV_8UC3, cv::Scalar(1, 2, 3)), size_lie.add_images());
+  size_lie.mutable_images(0)->set_width(1024);
+  size_lie.mutable_images(0)->set_height(512);
+  c.send(size_lie);
   v1::SensorFrame nan_point = wallFrame(1.0);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::memcpy(nan_point.mutable_cloud()->mutable_data()->data() + 12 * 7 + 4, &nan, 4);
@@ -109,15 +117,17 @@ TEST(Sensors, BadFramesAreRejectedWithReasonsAndGoodOnesKept) {
   c.send(wallFrame(2.0));  // good again
   const v1::StreamSummary s = c.finishStream();
   EXPECT_EQ(s.frames_accepted(), 2u);
-  EXPECT_EQ(s.frames_rejected(), 7u);
-  ASSERT_EQ(s.rejections_size(), 7);
+  EXPECT_EQ(s.frames_rejected(), 8u);
+  ASSERT_EQ(s.rejections_size(), 8);
   EXPECT_NE(s.rejections(0).find("frame 1: cloud.data has 100 bytes"), std::string::npos) << s.rejections(0);
   EXPECT_NE(s.rejections(1).find("cloud.data has 0 bytes"), std::string::npos) << s.rejections(1);
   EXPECT_NE(s.rejections(2).find("body_pose.position.x is not finite"), std::string::npos) << s.rejections(2);
   EXPECT_NE(s.rejections(3).find("must be FLOAT32 or FLOAT64"), std::string::npos) << s.rejections(3);
   EXPECT_NE(s.rejections(4).find("no 'y' field"), std::string::npos) << s.rejections(4);
   EXPECT_NE(s.rejections(5).find("images[0].data is not a decodable"), std::string::npos) << s.rejections(5);
-  EXPECT_NE(s.rejections(6).find("point 7 has a non-finite y"), std::string::npos) << s.rejections(6);
+  EXPECT_NE(s.rejections(6).find("the PNG is 16 x 16, not the declared 1024 x 512"), std::string::npos)
+      << s.rejections(6);
+  EXPECT_NE(s.rejections(7).find("point 7 has a non-finite y"), std::string::npos) << s.rejections(7);
   EXPECT_EQ(s.points_inserted(), 1600u);
   EXPECT_GT(c.exportMap(false, false, false).occupied_voxels(), 700u);  // the two good frames are mapped
 
@@ -172,6 +182,8 @@ TEST(Queries, CastRaysOnSessionAndSnapshotAndBadRays) {
   v1::CastRaysRequest neg = raysAt(c.sessionId(), rays);
   neg.set_max_range_m(-1);
   expectRpcError([&] { c.castRays(neg); }, grpc::StatusCode::INVALID_ARGUMENT, "max_range_m");
+  neg.set_max_range_m(1e9);  // a small request must not buy unbounded work
+  expectRpcError([&] { c.castRays(neg); }, grpc::StatusCode::INVALID_ARGUMENT, "must be in [0, 200");
   EXPECT_EQ(c.castRays(raysAt(c.sessionId(), rays)).outcomes(0), v1::CastRaysResponse::OCCUPIED);  // still serving
 }
 
@@ -196,6 +208,9 @@ TEST(Queries, PostureGridNeedsCandidatesAndAnswersTheGrid) {
   r.mutable_queries(0)->mutable_sensor()->set_z(0.7);
   r.mutable_options()->add_pitches_deg(120);
   expectRpcError([&] { c.evaluatePostureGrid(r); }, grpc::StatusCode::INVALID_ARGUMENT, "pitches_deg");
+  r.mutable_options()->clear_pitches_deg();
+  r.mutable_options()->set_range_m(1e6);
+  expectRpcError([&] { c.evaluatePostureGrid(r); }, grpc::StatusCode::INVALID_ARGUMENT, "range_m");
 }
 
 TEST(Queries, SolveTspExactAndBadCosts) {
