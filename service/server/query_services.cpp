@@ -1,4 +1,6 @@
 // Queries: the performance-critical kernels as RPCs, on a session's map or a snapshot.
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -28,6 +30,18 @@ void withRequestMap(ServerState& state, const v1::MapSource& source,
     case v1::MapSource::kSnapshot: f(map::decodeSnapshot(source.snapshot(), "map.snapshot")); return;
     default: throw InvalidArgument("map: set session_id or snapshot");
   }
+}
+
+/// Throws Cancelled when the call was cancelled or its deadline passed (checked between
+/// chunks of a long kernel, so a caller that gave up does not keep the cores busy).
+void checkAlive(const grpc::CallbackServerContext* ctx) {
+  if (ctx->IsCancelled()) throw Cancelled("the call was cancelled or its deadline passed");
+}
+
+/// Milliseconds left before the call's deadline (infinity without one).
+double msToDeadline(const grpc::CallbackServerContext* ctx) {
+  if (ctx->deadline() == std::chrono::system_clock::time_point::max()) return std::numeric_limits<double>::infinity();
+  return std::chrono::duration<double, std::milli>(ctx->deadline() - std::chrono::system_clock::now()).count();
 }
 
 planning::PostureGridOptions postureOptions(ServerState& state, const v1::PostureGridRequest& r) {
@@ -77,8 +91,24 @@ grpc::ServerUnaryReactor* QueriesService::CastRays(grpc::CallbackServerContext* 
     const double range = r->max_range_m() == 0 ? 8.0 : r->max_range_m();
     const auto policy = r->stop_at_unknown() ? raycast::UnknownPolicy::kStop : raycast::UnknownPolicy::kPassThrough;
     std::vector<raycast::RayCastResult> res;
-    withRequestMap(state_, r->map(),
-                   [&](const map::OccupancyMap& m) { res = raycast::castRays(m, origins, dirs, range, policy); });
+    withRequestMap(state_, r->map(), [&](const map::OccupancyMap& m) {
+      for (size_t i = 0; i < origins.size(); ++i) {  // name a bad ray before casting any
+        try {
+          (void)m.keyOf(origins[i]);
+        } catch (const OutOfRange& e) {
+          throw InvalidArgument("rays: ray " + std::to_string(i) + ": " + e.what());
+        }
+      }
+      constexpr size_t kChunk = 1 << 16;
+      res.reserve(origins.size());
+      for (size_t i = 0; i < origins.size(); i += kChunk) {
+        checkAlive(ctx);
+        const size_t n = std::min(kChunk, origins.size() - i);
+        const auto part = raycast::castRays(m, std::span(origins).subspan(i, n), std::span(dirs).subspan(i, n), range,
+                                            policy);
+        res.insert(res.end(), part.begin(), part.end());
+      }
+    });
     // Fill the packed arrays in place (no per-element appends).
     const int n = static_cast<int>(res.size());
     out->mutable_outcomes()->Resize(n, v1::CastRaysResponse::NO_HIT);
@@ -123,7 +153,14 @@ grpc::ServerUnaryReactor* QueriesService::EvaluatePostureGrid(grpc::CallbackServ
     }
     const planning::PostureGridOptions options = postureOptions(state_, *r);
     withRequestMap(state_, r->map(), [&](const map::OccupancyMap& m) {
-      for (const planning::PostureGains& g : planning::evaluatePostureGrid(m, queries, options)) {
+      std::vector<planning::PostureGains> gains;
+      for (size_t i = 0; i < queries.size(); i += 8) {
+        checkAlive(ctx);
+        const auto part = planning::evaluatePostureGrid(
+            m, std::span(queries).subspan(i, std::min<size_t>(8, queries.size() - i)), options);
+        gains.insert(gains.end(), part.begin(), part.end());
+      }
+      for (const planning::PostureGains& g : gains) {
         v1::PostureGains* w = out->add_results();
         for (size_t v : g.gains) w->add_gains(static_cast<uint32_t>(v));
         w->set_level_gain(static_cast<uint32_t>(g.level_gain));
@@ -165,6 +202,10 @@ grpc::ServerUnaryReactor* QueriesService::SolveTsp(grpc::CallbackServerContext* 
     const bool deadline = r->time_limit_ms() > 0;
     o.time_limit_ms = deadline ? r->time_limit_ms() : std::numeric_limits<double>::infinity();
     o.max_iterations = r->max_iterations() > 0 ? r->max_iterations() : (deadline ? -1 : 1000);
+    // The call's deadline bounds the search too (the best tour so far is returned by then);
+    // 50 ms and a tenth of the time left are kept for the answer.
+    const double left = msToDeadline(ctx);
+    o.time_limit_ms = std::min(o.time_limit_ms, std::max(1.0, 0.9 * left - 50.0));
     for (uint32_t v : r->warm_start()) o.warm_start.push_back(static_cast<int>(v));
     const planning::TspResult res = planning::solveTsp(costs, ends, o);
     for (int v : res.order) out->add_order(static_cast<uint32_t>(v));

@@ -130,6 +130,7 @@ grpc::Status statusOf(const std::exception& e) {
   }
   if (dynamic_cast<const NotFound*>(&e) != nullptr) return grpc::Status(StatusCode::NOT_FOUND, e.what());
   if (dynamic_cast<const AlreadyOpen*>(&e) != nullptr) return grpc::Status(StatusCode::ALREADY_EXISTS, e.what());
+  if (dynamic_cast<const Cancelled*>(&e) != nullptr) return grpc::Status(StatusCode::CANCELLED, e.what());
   return grpc::Status(StatusCode::INTERNAL, e.what());
 }
 

@@ -57,9 +57,15 @@ class AlreadyOpen : public Error {
   using Error::Error;
 };
 
+/// A call stopped early because its client cancelled it or its deadline passed.
+class Cancelled : public Error {
+ public:
+  using Error::Error;
+};
+
 /// The status a caught exception maps to: InvalidArgument, FormatError, OutOfRange →
-/// INVALID_ARGUMENT; NotFound → NOT_FOUND; AlreadyOpen → ALREADY_EXISTS; anything else →
-/// INTERNAL. The message is the exception's text.
+/// INVALID_ARGUMENT; NotFound → NOT_FOUND; AlreadyOpen → ALREADY_EXISTS; Cancelled →
+/// CANCELLED; anything else → INTERNAL. The message is the exception's text.
 grpc::Status statusOf(const std::exception& e);
 
 /// Runs a unary handler body: authenticates, runs `body`, maps exceptions, logs failures,

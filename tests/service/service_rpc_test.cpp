@@ -237,6 +237,20 @@ TEST(Queries, SolveTspExactAndBadCosts) {
   bad_start.set_start(9);
   expectRpcError([&] { c.solveTsp(bad_start); }, grpc::StatusCode::INVALID_ARGUMENT, "9");
   EXPECT_TRUE(c.solveTsp(r).proven_optimal());
+
+  // An unbounded search under a call deadline: the server stops the search in time and
+  // answers with its best tour (not DEADLINE_EXCEEDED).
+  v1::SolveTspRequest big;
+  big.set_n(300);
+  for (int i = 0; i < 300; ++i)
+    for (int j = 0; j < 300; ++j) big.add_costs(i == j ? 0.0 : 1.0 + ((i * 7919 + j * 104729) % 1000));
+  big.set_max_iterations(int64_t{1} << 40);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(3));
+  v1::SolveTspResponse out;
+  const grpc::Status st = v1::Queries::NewStub(c.channel())->SolveTsp(&ctx, big, &out);
+  EXPECT_TRUE(st.ok()) << st.error_code() << " " << st.error_message();
+  EXPECT_EQ(out.order_size(), 300);
 }
 
 TEST(Planner, CommandsToursArrivalsAndExports) {

@@ -19,7 +19,7 @@ import grpc
 from pose.v1 import pose_pb2 as pb
 from pose.v1 import pose_pb2_grpc as rpc
 
-__all__ = ["Client", "pb", "rpc", "pack_points", "pack_rays"]
+__all__ = ["Client", "pb", "rpc", "pack_points", "pack_rays", "body_state", "euclidean_costs"]
 
 OUTCOMES = {pb.CastRaysResponse.NO_HIT: "no_hit", pb.CastRaysResponse.OCCUPIED: "occupied",
             pb.CastRaysResponse.UNKNOWN: "unknown"}
@@ -129,6 +129,24 @@ class Client:
     def tour(self):
         return self._call(self.planner.GetTour, pb.GetTourRequest(session_id=self.session_id))
 
+    def next_command(self, mission_time_s, state, blocked=False):
+        """The planner's next RobotCommand for a robot in `state` (a pb.BodyState, see
+        body_state()); the server first maps every frame this client sent."""
+        return self._call(self.planner.NextCommand, pb.NextCommandRequest(
+            session_id=self.session_id, mission_time_s=mission_time_s, state=state,
+            frames_sent=self.frames_sent, blocked=blocked))
+
+    def watch_tour(self, timeout_s=None):
+        """Iterates over Tour messages: the current one, then each new plan (stop by breaking
+        out, or cancel() the returned call)."""
+        return self.planner.WatchTour(pb.WatchTourRequest(session_id=self.session_id), timeout=timeout_s,
+                                      metadata=self.metadata)
+
+
+def body_state(x, y, yaw=0.0, pitch=0.0, roll=0.0):
+    return pb.BodyState(x=x, y=y, yaw=yaw, pitch=pitch, roll=roll)
+
 
 def euclidean_costs(points):
     return [[math.dist(a, b) for b in points] for a in points]
+

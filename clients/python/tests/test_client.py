@@ -12,7 +12,7 @@ import unittest
 
 import grpc
 
-from pose_client import Client, euclidean_costs, pb
+from pose_client import Client, body_state, euclidean_costs, pb
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -67,6 +67,25 @@ class PythonClientTest(unittest.TestCase):
             self.assertTrue(optimal)
             self.assertAlmostEqual(cost, 15.0)
             self.assertEqual(sorted(order), [0, 1, 2, 3, 4])
+            c.close_session()
+
+    def test_planner_commands_and_tours(self):
+        with self.client() as c:
+            c.open_session("py-planner", bounds=((0, 0, 0), (10, 10, 3)), method="sedem")
+            wall = [(5.05, 3.05 + 0.1 * j, 0.25 + 0.1 * k) for j in range(40) for k in range(20)]
+            c.send_points(wall, origin=(1.0, 5.0, 1.0))
+            cmd = None
+            for k in range(6):
+                cmd = c.next_command(float(k), body_state(1.0, 5.0))
+                self.assertNotEqual(cmd.kind, pb.RobotCommand.DONE)
+                if cmd.tour_version > 0:
+                    break
+            self.assertGreater(cmd.tour_version, 0)
+            watch = c.watch_tour(timeout_s=10)
+            first = next(watch)
+            self.assertEqual(first.version, cmd.tour_version)
+            self.assertGreater(len(first.viewpoints), 0)
+            watch.cancel()
             c.close_session()
 
     def test_bad_input_is_invalid_argument_with_a_reason(self):
