@@ -1,6 +1,7 @@
 #include "pose/client/robot_client.hpp"
 
 #include <chrono>
+#include <iterator>
 #include <fstream>
 #include <sstream>
 
@@ -11,10 +12,19 @@ void check(const char* rpc, const grpc::Status& status) {
   if (!status.ok()) throw RpcError(rpc, status);
 }
 
+const char* codeName(grpc::StatusCode c) {
+  static const char* const kNames[] = {"OK", "CANCELLED", "UNKNOWN", "INVALID_ARGUMENT", "DEADLINE_EXCEEDED",
+                                       "NOT_FOUND", "ALREADY_EXISTS", "PERMISSION_DENIED", "RESOURCE_EXHAUSTED",
+                                       "FAILED_PRECONDITION", "ABORTED", "OUT_OF_RANGE", "UNIMPLEMENTED",
+                                       "INTERNAL", "UNAVAILABLE", "DATA_LOSS", "UNAUTHENTICATED"};
+  const auto i = static_cast<size_t>(c);
+  return i < std::size(kNames) ? kNames[i] : "?";
+}
+
 }  // namespace
 
 RpcError::RpcError(const std::string& rpc, const grpc::Status& status)
-    : Error(rpc + " failed: " + std::to_string(static_cast<int>(status.error_code())) + " " + status.error_message()),
+    : Error(rpc + " failed: " + codeName(status.error_code()) + ": " + status.error_message()),
       code_(status.error_code()) {}
 
 RobotClient::RobotClient(ClientOptions options) : options_(std::move(options)) {
