@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
+#include <cstdlib>
 #include <functional>
 #include <string>
 
@@ -59,6 +60,13 @@ void addRobotOptions(CLI::App* cmd, SimArgs* args);
 
 /// `pose serve`: the planning server.
 CommandRunner addServeCommand(CLI::App& app);
+
+/// The bearer token given on the command line, else POSE_TOKEN, else none.
+inline std::string tokenOrEnvironment(const std::string& given) {
+  if (!given.empty()) return given;
+  const char* t = std::getenv("POSE_TOKEN");
+  return t != nullptr ? t : "";
+}
 
 /// `pose bench --suite paper`: the paper's experiment → tables, figures, report.
 CommandRunner addBenchCommand(CLI::App& app);

@@ -36,10 +36,7 @@ int runServe(const ServeArgs& a) {
 
   service::ServerOptions o;
   o.listen = a.listen;
-  o.token = a.token;
-  if (o.token.empty()) {
-    if (const char* t = std::getenv("POSE_TOKEN")) o.token = t;
-  }
+  o.token = tokenOrEnvironment(a.token);
   o.tls_cert_path = a.tls_cert;
   o.tls_key_path = a.tls_key;
   o.state_dir = a.state_dir;

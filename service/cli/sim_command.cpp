@@ -23,10 +23,7 @@ namespace {
 client::ClientOptions clientOptions(const SimArgs& a) {
   client::ClientOptions c;
   c.target = a.server;
-  c.token = a.token;
-  if (c.token.empty()) {
-    if (const char* t = std::getenv("POSE_TOKEN")) c.token = t;
-  }
+  c.token = tokenOrEnvironment(a.token);
   c.tls_root_cert_path = a.tls_ca;
   return c;
 }
