@@ -38,9 +38,9 @@ pose_add_module(sensors
 
 pose_add_module(semantic
   SOURCES src/semantic/object_model.cpp src/semantic/object_map.cpp src/semantic/voxel_grid_filter.cpp
-          src/semantic/oriented_box.cpp src/semantic/object_export.cpp
+          src/semantic/oriented_box.cpp src/semantic/object_export.cpp src/semantic/object_snapshot.cpp
   PUBLIC_DEPS pose::sensors pose::map
-  PRIVATE_DEPS ${PCL_LIBRARIES} CGAL::CGAL nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS ${PCL_LIBRARIES} CGAL::CGAL nlohmann_json::nlohmann_json ZLIB::ZLIB opencv_imgcodecs)
 target_include_directories(pose_semantic PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/semantic)
 target_include_directories(pose_semantic SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 

@@ -13,6 +13,7 @@
 #include "pose/map/map_snapshot.hpp"
 #include "pose/planning/posture.hpp"
 #include "pose/semantic/object_export.hpp"
+#include "pose/semantic/object_snapshot.hpp"
 #include "pose/sim/spot.hpp"
 #include "wire/wire.hpp"
 
@@ -415,6 +416,16 @@ void PlanningSession::saveSnapshot(const std::filesystem::path& dir) const {
   std::lock_guard lock(mu_);
   std::filesystem::create_directories(dir);
   map::saveSnapshot(mapper_.map(), dir / "map.posemap");
+  if (mapper_.objects() != nullptr) {  // written whole, then renamed, like the map
+    const std::filesystem::path tmp = dir / "objects.poseobj.tmp";
+    {
+      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+      const std::string bytes = semantic::encodeObjects(*mapper_.objects());
+      out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+      if (!out) throw IoError("cannot write '" + tmp.string() + "'");
+    }
+    std::filesystem::rename(tmp, dir / "objects.poseobj");
+  }
   nlohmann::json j;
   j["robot_name"] = settings_.robot_name;
   j["profile"] = settings_.profile;
@@ -434,6 +445,11 @@ void PlanningSession::saveSnapshot(const std::filesystem::path& dir) const {
 bool PlanningSession::loadSnapshot(const std::filesystem::path& dir) {
   if (!std::filesystem::exists(dir / "map.posemap")) return false;
   map::OccupancyMap m = map::loadSnapshot(dir / "map.posemap");
+  std::optional<semantic::ObjectMap> objects;
+  if (std::ifstream in(dir / "objects.poseobj", std::ios::binary); in && mapper_.semantic()) {
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    objects.emplace(semantic::decodeObjects(bytes, (dir / "objects.poseobj").string()));
+  }
   uint64_t frames = 0;
   if (std::ifstream in(dir / "session.json"); in) {
     try {
@@ -447,6 +463,7 @@ bool PlanningSession::loadSnapshot(const std::filesystem::path& dir) {
     throw FormatError("snapshot in '" + dir.string() + "' has resolution " + std::to_string(m.resolution()));
   }
   mapper_.replaceMap(std::move(m));
+  if (objects) mapper_.replaceObjects(std::move(*objects));
   frames_ = frames;
   resumed_ = true;
   return true;

@@ -92,7 +92,8 @@ class PlanningSession {
   uint64_t watch(std::function<void(uint64_t)> on_new_tour);
   void unwatch(uint64_t handle);
 
-  /// Snapshot: <dir>/map.posemap and <dir>/session.json (robot, method, frames, ...).
+  /// Snapshot: <dir>/map.posemap, <dir>/objects.poseobj (object models, with semantic
+  /// mapping) and <dir>/session.json (robot, method, frames, ...).
   void saveSnapshot(const std::filesystem::path& dir) const;
   /// Reads a snapshot saved by saveSnapshot into this session; true if there was one.
   /// Throws FormatError for a corrupt one.

@@ -49,7 +49,10 @@ TEST(MissionThroughServer, SameMetricsAsInProcessForTheSameSeed) {
   auto local = methods::makePlannerTour("pose", world, spot, o.seed, run, /*use_environment=*/false);
   const sim::MissionResult in_process = sim::runMission(world, truth, spot, *local, o);
 
-  TestServer ts;
+  const fs::path state = freshTmpDir("service_equality_state");
+  service::ServerOptions so;
+  so.state_dir = state;
+  TestServer ts(so);
   client::RobotClient rpc(ts.clientOptions());
   rpc.open(client::openRequestFor(world, "sim-robot", "pose", o.seed, o, "offline"));
   client::RemoteTour remote(rpc, "pose", spot, world.class_names);
@@ -89,6 +92,17 @@ TEST(MissionThroughServer, SameMetricsAsInProcessForTheSameSeed) {
   if (posture.tilt()) {
     EXPECT_NE(posture.reason().find("aim-aligned"), std::string::npos) << posture.reason();
   }
+
+  // Closed with a snapshot and reopened: the occupancy map and the object models are back.
+  rpc.close(/*save_snapshot=*/true);
+  EXPECT_TRUE(fs::exists(state / "robots" / "sim-robot" / "objects.poseobj"));
+  client::RobotClient again(ts.clientOptions());
+  v1::OpenSessionRequest reopen = client::openRequestFor(world, "sim-robot", "pose", o.seed, o, "offline");
+  reopen.set_resume(true);
+  EXPECT_TRUE(again.open(reopen).resumed());
+  const v1::MapExport resumed = again.exportMap(true, false, true);
+  EXPECT_EQ(resumed.snapshot(), exported.snapshot());
+  EXPECT_EQ(resumed.objects_json(), exported.objects_json());
 }
 
 /// `pose serve` as a child process.

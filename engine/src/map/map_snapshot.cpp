@@ -10,61 +10,14 @@
 #include <string>
 #include <vector>
 
+#include "pose/core/byte_io.hpp"
 #include "pose/core/error.hpp"
 
 namespace pose::map {
 namespace {
 
-static_assert(std::endian::native == std::endian::little,
-              "snapshot I/O writes host byte order and assumes little-endian");
-
 constexpr std::array<char, 8> kMagic = {'P', 'O', 'S', 'E', 'O', 'M', 'A', 'P'};
 constexpr size_t kBlockRecordBytes = 3 * sizeof(int32_t) + kVoxelsPerBlock * sizeof(int16_t);
-
-/// Appends raw bytes of trivially copyable values to a buffer.
-class Writer {
- public:
-  template <typename T>
-  void put(const T& value) {
-    const auto* p = reinterpret_cast<const char*>(&value);
-    bytes_.insert(bytes_.end(), p, p + sizeof(T));
-  }
-  void putBytes(const void* data, size_t n) {
-    const auto* p = static_cast<const char*>(data);
-    bytes_.insert(bytes_.end(), p, p + n);
-  }
-  const std::vector<char>& bytes() const { return bytes_; }
-
- private:
-  std::vector<char> bytes_;
-};
-
-/// Reads values from a byte buffer; fails with a FormatError naming the file and the field.
-class Reader {
- public:
-  Reader(const std::vector<char>& bytes, size_t offset, std::string file)
-      : bytes_(bytes), offset_(offset), file_(std::move(file)) {}
-  template <typename T>
-  T get(const char* field) {
-    T value;
-    getBytes(&value, sizeof(T), field);
-    return value;
-  }
-  void getBytes(void* out, size_t n, const std::string& field) {
-    if (offset_ + n > bytes_.size()) {
-      throw FormatError("map snapshot '" + file_ + "' is truncated: ends while reading " + field +
-                        " (" + std::to_string(bytes_.size()) + " bytes in file)");
-    }
-    std::memcpy(out, bytes_.data() + offset_, n);
-    offset_ += n;
-  }
-  size_t offset() const { return offset_; }
-
- private:
-  const std::vector<char>& bytes_;
-  size_t offset_;
-  std::string file_;
-};
 
 uint32_t crcOf(const char* data, size_t n) {
   return static_cast<uint32_t>(
@@ -74,7 +27,7 @@ uint32_t crcOf(const char* data, size_t n) {
 }  // namespace
 
 std::string encodeSnapshot(const OccupancyMap& map) {
-  Writer w;
+  ByteWriter w;
   w.putBytes(kMagic.data(), kMagic.size());
   w.put(kSnapshotVersion);
   const OccupancyMapOptions& o = map.options();
@@ -92,7 +45,7 @@ std::string encodeSnapshot(const OccupancyMap& map) {
   }
   const uint32_t crc = crcOf(w.bytes().data() + kMagic.size(), w.bytes().size() - kMagic.size());
   w.put(crc);
-  return std::string(w.bytes().begin(), w.bytes().end());
+  return w.take();
 }
 
 void saveSnapshot(const OccupancyMap& map, const std::filesystem::path& path) {
@@ -118,14 +71,12 @@ OccupancyMap loadSnapshot(const std::filesystem::path& path) {
   return decodeSnapshot(bytes, file);
 }
 
-OccupancyMap decodeSnapshot(std::string_view bytes_in, const std::string& file) {
-  const std::vector<char> bytes(bytes_in.begin(), bytes_in.end());
-
+OccupancyMap decodeSnapshot(std::string_view bytes, const std::string& file) {
   if (bytes.size() < kMagic.size() ||
       std::memcmp(bytes.data(), kMagic.data(), kMagic.size()) != 0) {
     throw FormatError("'" + file + "' is not a POSE map snapshot (bad magic)");
   }
-  Reader r(bytes, kMagic.size(), file);
+  ByteReader r(bytes, kMagic.size(), "map snapshot '" + file + "'");
   const auto version = r.get<uint32_t>("version");
   if (version != kSnapshotVersion) {
     throw FormatError("map snapshot '" + file + "' has version " + std::to_string(version) +
@@ -156,9 +107,9 @@ OccupancyMap decodeSnapshot(std::string_view bytes_in, const std::string& file) 
   for (uint64_t i = 0; i < num_blocks; ++i) {
     const std::string field = "block " + std::to_string(i);
     BlockIndex index;
-    index.x() = r.get<int32_t>(field.c_str());
-    index.y() = r.get<int32_t>(field.c_str());
-    index.z() = r.get<int32_t>(field.c_str());
+    index.x() = r.get<int32_t>(field);
+    index.y() = r.get<int32_t>(field);
+    index.z() = r.get<int32_t>(field);
     if (!keyInRange(index * kBlockSize)) {
       throw FormatError("map snapshot '" + file + "': " + field + " has an out-of-range index");
     }

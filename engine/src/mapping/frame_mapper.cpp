@@ -1,6 +1,7 @@
 #include "pose/mapping/frame_mapper.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "pose/core/error.hpp"
 
@@ -82,6 +83,15 @@ void FrameMapper::replaceMap(map::OccupancyMap map) {
   // Every block is new to whoever reads the map incrementally (the planner's caches).
   touched_.clear();
   for (const map::BlockIndex& b : map_->sortedBlockIndices()) touched_.push_back(map::packBlock(b));
+}
+
+void FrameMapper::replaceObjects(semantic::ObjectMap objects) {
+  if (!objects_) throw InvalidArgument("FrameMapper::replaceObjects: semantic mapping is off for this map");
+  if (std::abs(objects.options().resolution_m - options_.resolution_m) > 1e-12) {
+    throw InvalidArgument("FrameMapper::replaceObjects: the object models' resolution " +
+                          std::to_string(objects.options().resolution_m) + " m differs from the map's");
+  }
+  objects_ = std::make_unique<semantic::ObjectMap>(std::move(objects));
 }
 
 }  // namespace pose::mapping

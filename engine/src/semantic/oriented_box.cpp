@@ -48,7 +48,10 @@ OrientedBox optimalOrientedBox(const std::vector<Vector3d>& points) {
   pts.reserve(points.size());
   for (const Vector3d& p : points) pts.emplace_back(p.x(), p.y(), p.z());
   std::array<Point, 8> corners;
-  CGAL::oriented_bounding_box(pts, corners, CGAL::parameters::use_convex_hull(true));
+  // A fixed seed: CGAL's default draws from a process-wide generator, which made the box of
+  // the same points depend on how many boxes were computed before (objects.json differed
+  // between a server's export and the robot's).
+  CGAL::oriented_bounding_box(pts, corners, CGAL::parameters::use_convex_hull(true).random_seed(1));
   // The three edges at corner 0 are the only mutually orthogonal triple of corner
   // differences (whatever CGAL's corner order); pick it by brute force over 35 triples.
   OrientedBox box;

@@ -64,6 +64,9 @@ class FrameMapper {
   /// Replaces the occupancy map (a resumed session's snapshot); all its blocks count as
   /// touched.
   void replaceMap(map::OccupancyMap map);
+  /// Replaces the object models (a resumed session's snapshot). Throws InvalidArgument
+  /// without semantic mapping or when the resolutions differ.
+  void replaceObjects(semantic::ObjectMap objects);
 
   size_t scans() const { return scans_; }
   size_t points() const { return points_; }

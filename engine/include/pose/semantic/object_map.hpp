@@ -51,6 +51,7 @@ class ObjectMap {
   const ObjectMapOptions& options() const { return options_; }
 
  private:
+  friend class ObjectSnapshotCodec;
   double voxelOverlap(const sensors::Detection& d, const ObjectModel& o) const;
 
   ObjectMapOptions options_;

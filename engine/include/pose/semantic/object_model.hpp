@@ -79,6 +79,7 @@ class ObjectModel {
   size_t observations() const { return observations_; }
 
  private:
+  friend class ObjectSnapshotCodec;  // object_snapshot.cpp: writes and restores every field
   void compactCloud();
 
   uint32_t id_;
