@@ -5,22 +5,15 @@
 // stops the server with SIGTERM, and writes the run's report (run_report.py).
 #include <chrono>
 #include <cstdlib>
-#include <cstring>
-#include <vector>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <fstream>
-#include <thread>
 
 #include "cli/commands.hpp"
+#include "pose/client/server_process.hpp"
 #include "pose/core/error.hpp"
 #include "pose/map/map_export.hpp"
 #include "pose/map/map_snapshot.hpp"
@@ -29,8 +22,6 @@
 #include "pose/sensors/lidar_model.hpp"
 #include "pose/sim/demo_world.hpp"
 #include "pose/sim/scene_spec.hpp"
-
-extern char** environ;
 
 namespace pose::cli {
 namespace {
@@ -104,61 +95,11 @@ int runDemo(const DemoArgs& args) {
   return 0;
 }
 
-/// `pose serve` as a child of this process, on a free loopback port.
-class ChildServer {
- public:
-  explicit ChildServer(const std::filesystem::path& dir) {
-    namespace fs = std::filesystem;
-    fs::create_directories(dir);
-    const fs::path port_file = dir / "port";
-    fs::remove(port_file);
-    log_ = (dir / "server.log").string();
-    std::vector<std::string> args = {"/proc/self/exe", "serve", "--listen", "127.0.0.1:0", "--port-file",
-                                     port_file.string(), "--state-dir", (dir / "state").string()};
-    std::vector<char*> argv;
-    for (std::string& s : args) argv.push_back(s.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 2, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int rc = posix_spawn(&pid_, "/proc/self/exe", &fa, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&fa);
-    if (rc != 0) throw IoError("pose demo: cannot start `pose serve`: " + std::string(std::strerror(rc)));
-    for (int i = 0; i < 600 && !fs::exists(port_file); ++i) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        throw IoError("pose demo: `pose serve` exited at start; see " + log_);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    std::ifstream(port_file) >> port_;
-    if (port_ <= 0) throw IoError("pose demo: `pose serve` did not report its port within 30 s; see " + log_);
-  }
-  ~ChildServer() { (void)stop(); }
-  int port() const { return port_; }
-  const std::string& log() const { return log_; }
-  /// SIGTERM (the server saves its sessions' maps), then its exit status.
-  int stop() {
-    if (pid_ <= 0) return 0;
-    kill(pid_, SIGTERM);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  }
-
- private:
-  pid_t pid_ = -1;
-  int port_ = 0;
-  std::string log_;
-};
-
 int runServedDemo(SimArgs a) {
   namespace fs = std::filesystem;
   const fs::path out = a.out_dir;
   for (const char* stale : {"frames", "server", "vlm"}) fs::remove_all(out / stale);
-  ChildServer server(out / "server");
+  client::ServerProcess server("/proc/self/exe", out / "server", out / "server" / "state");
   a.server = "127.0.0.1:" + std::to_string(server.port());
   std::printf("pose demo: planning server `pose serve` on %s (log: %s)\n", a.server.c_str(), server.log().c_str());
   std::fflush(stdout);

@@ -109,12 +109,10 @@ PlanningSession::PlanningSession(std::string id, SessionSettings settings)
   planner_ = methods::makePlannerTour(settings_.method, settings_.brief, spot, settings_.seed, run,
                                       /*use_environment=*/false);
   const planning::PlannerConfig config = methods::plannerConfig(settings_.method, settings_.brief, settings_.seed);
-  const planning::RobotModel robot = methods::robotModel(spot);
+  robot_ = methods::robotModel(spot);
   posture_options_ = config.posture;
   posture_mode_ = config.posture_mode;
   yaw_step_rad_ = config.yaw_step_rad;
-  pitch_max_rad_ = robot.pitch_max_rad;
-  roll_max_rad_ = robot.roll_max_rad;
 }
 
 v1::Session PlanningSession::describe() const {
@@ -140,9 +138,9 @@ DecodedFrame PlanningSession::decode(const v1::SensorFrame& f) const {
   if (f.has_body_pose()) (void)wire::fromWire(f.body_pose(), "body_pose");  // validated, not needed to map
   if (f.has_cloud()) {
     d.has_cloud = true;
-    d.points_W = wire::decodePoints(f.cloud(), "cloud");
+    d.scan.points_W = wire::decodePoints(f.cloud(), "cloud");
     if (!f.cloud().has_sensor_pose()) throw InvalidArgument("cloud.sensor_pose is not set (the rays' origin)");
-    d.origin_W = wire::fromWire(f.cloud().sensor_pose(), "cloud.sensor_pose").translation();
+    d.scan.origin_W = wire::fromWire(f.cloud().sensor_pose(), "cloud.sensor_pose").translation();
   }
   if (f.images_size() > 0) {
     const v1::Image& im = f.images(0);
@@ -180,24 +178,19 @@ size_t PlanningSession::mapFrame(const DecodedFrame& d) {
   {
     std::lock_guard lock(mu_);
     // The mission loop's order: insert the scan, then fuse the panorama taken with it.
-    if (d.has_cloud) mapper_.insertScan(d.origin_W, d.points_W);
+    if (d.has_cloud) mapper_.insertScan(d.scan.origin_W, d.scan.points_W);
     if (d.has_image) {
       last_frame_.rgb = d.rgb;
       last_frame_.instance = d.instance;
       last_frame_.T_W_C = d.T_W_C;
       have_frame_ = true;
-      if (d.has_masks && mapper_.semantic()) {
-        sensors::LidarScan scan;
-        scan.origin_W = d.origin_W;
-        scan.points_W = d.points_W;
-        mapper_.fuseFrame(scan, d.rgb, d.instance, d.T_W_C, d.masks, d.t_s);
-      }
+      if (d.has_masks && mapper_.semantic()) mapper_.fuseFrame(d.scan, d.rgb, d.instance, d.T_W_C, d.masks, d.t_s);
     }
     ++frames_;
     notifyLocked(&ready);
   }
   for (auto& f : ready) f(true);
-  return d.points_W.size();
+  return d.scan.points_W.size();
 }
 
 void PlanningSession::notifyLocked(std::vector<std::function<void(bool)>>* ready) {
@@ -336,21 +329,19 @@ v1::PostureCommand PlanningSession::arrival(const v1::ArrivalReport& a) const {
   const semantic::ObjectMap* objects = mapper_.objects();
   const semantic::ObjectModel* obj = objects != nullptr ? objects->find(a.object_id()) : nullptr;
   if (obj == nullptr) throw NotFound("object " + std::to_string(a.object_id()) + " is not in this session's object map");
-  const sim::SpotParams spot = sim::SpotParams::forProfile(settings_.profile);
-  const planning::RobotModel robot = methods::robotModel(spot);
   const Vector3d p = T.translation();
   const Vector3d c = obj->centroid();
   const double yaw_vp = std::atan2(c.y() - p.y(), c.x() - p.x());
   const Vector3d fwd = T.linear().col(0);
   const double yaw_arrival = std::atan2(fwd.y(), fwd.x());
   planning::PostureQuery q;
-  q.sensor_W = Vector3d(p.x(), p.y(), robot.lidar_height_m);
+  q.sensor_W = Vector3d(p.x(), p.y(), robot_.lidar_height_m);
   q.yaw_rad = yaw_vp;
   q.object_box_W = obj->box();
   const std::vector<planning::PostureGains> g =
       planning::evaluatePostureGrid(mapper_.map(), std::span(&q, 1), posture_options_);
   v1::PostureCommand out;
-  out.set_hold_s(robot.posture_hold_s);
+  out.set_hold_s(robot_.posture_hold_s);
   out.set_yaw(yaw_vp);
   char reason[160];
   if (posture_mode_ == planning::PostureMode::kLevel || !g[0].adopt) {
@@ -366,7 +357,7 @@ v1::PostureCommand PlanningSession::arrival(const v1::ArrivalReport& a) const {
   const size_t best = g[0].gains[static_cast<size_t>(g[0].best)];
   if (posture_mode_ == planning::PostureMode::kAimAligned) {
     const planning::AimAlignedPosture aa = planning::aimAlignedPosture(
-        yaw_vp, g[0].pitch_rad, g[0].roll_rad, yaw_arrival, yaw_step_rad_, pitch_max_rad_, roll_max_rad_);
+        yaw_vp, g[0].pitch_rad, g[0].roll_rad, yaw_arrival, yaw_step_rad_, robot_.pitch_max_rad, robot_.roll_max_rad);
     out.set_yaw(aa.yaw_rad);
     out.set_pitch(aa.pitch_rad);
     out.set_roll(aa.roll_rad);

@@ -39,8 +39,7 @@ SessionSettings settingsFromRequest(const v1::OpenSessionRequest& request);
 struct DecodedFrame {
   double t_s = 0.0;
   bool has_cloud = false;
-  Vector3d origin_W = Vector3d::Zero();
-  std::vector<Vector3f> points_W;
+  sensors::LidarScan scan;      ///< origin_W and points_W (what the mapper takes)
   bool has_image = false;
   cv::Mat rgb;                  ///< CV_8UC3
   Isometry3d T_W_C = Isometry3d::Identity();
@@ -116,7 +115,8 @@ class PlanningSession {
   std::unique_ptr<methods::PlannerTour> planner_;
   planning::PostureGridOptions posture_options_;
   planning::PostureMode posture_mode_ = planning::PostureMode::kLevel;
-  double yaw_step_rad_ = 0.0, pitch_max_rad_ = 0.0, roll_max_rad_ = 0.0;
+  double yaw_step_rad_ = 0.0;
+  planning::RobotModel robot_;
   sensors::CameraFrame last_frame_;
   bool have_frame_ = false;
   uint64_t frames_ = 0;

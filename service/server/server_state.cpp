@@ -53,23 +53,26 @@ std::shared_ptr<PlanningSession> ServerState::open(const v1::OpenSessionRequest&
   SessionSettings settings = settingsFromRequest(request);
   const std::filesystem::path dir = robotDir(settings.robot_name);
   if (!dir.empty()) settings.vlm_log_dir = (dir / "vlm").string();
-  {
-    std::lock_guard lock(mu_);
+  auto refuseIfOpenLocked = [&] {
     for (const auto& [id, s] : sessions_) {
       if (s->settings().robot_name == settings.robot_name) {
         throw AlreadyOpen("robot '" + settings.robot_name + "' already has the open session " + id);
       }
     }
-  }
-  std::string id;
+  };
+  uint64_t n = 0;
   {
     std::lock_guard lock(mu_);
-    id = settings.robot_name + "-" + std::to_string(next_id_++);
+    refuseIfOpenLocked();  // early, before building anything
+    n = next_id_++;
   }
-  auto session = std::make_shared<PlanningSession>(id, std::move(settings));
+  // Built (and its snapshot read) outside the lock; checked again where it is registered, so
+  // two concurrent opens for one robot cannot both succeed.
+  auto session = std::make_shared<PlanningSession>(settings.robot_name + "-" + std::to_string(n), settings);
   if (request.resume() && !dir.empty()) session->loadSnapshot(dir);
   std::lock_guard lock(mu_);
-  sessions_.emplace(id, session);
+  refuseIfOpenLocked();
+  sessions_.emplace(session->id(), session);
   return session;
 }
 

@@ -341,14 +341,6 @@ void decodeRays(const std::string& bytes, const std::string& field, std::vector<
   }
 }
 
-std::vector<Ray> decodeRays(const std::string& bytes, const std::string& field) {
-  std::vector<Vector3d> o, d;
-  decodeRays(bytes, field, &o, &d);
-  std::vector<Ray> rays(o.size());
-  for (size_t i = 0; i < o.size(); ++i) rays[i] = {o[i], d[i]};
-  return rays;
-}
-
 std::string encodeRays(std::span<const Ray> rays) {
   std::string out(rays.size() * 24, '\0');
   for (size_t i = 0; i < rays.size(); ++i) {

@@ -67,10 +67,9 @@ cv::Mat decodeMasks(const v1::InstanceMask& mask, const std::vector<std::string>
 struct Ray {
   Vector3d origin, direction;
 };
-/// 24-byte little-endian float32 records (ox, oy, oz, dx, dy, dz). Throws for a size that is
-/// not a multiple of 24, a non-finite value or a zero direction (naming the ray).
-std::vector<Ray> decodeRays(const std::string& bytes, const std::string& field);
-/// The same, straight into origin and direction arrays (the CastRays kernel's input).
+/// 24-byte little-endian float32 records (ox, oy, oz, dx, dy, dz), straight into origin and
+/// direction arrays (the CastRays kernel's input). Throws for a size that is not a multiple
+/// of 24, a non-finite value or a zero direction (naming the ray).
 void decodeRays(const std::string& bytes, const std::string& field, std::vector<Vector3d>* origins,
                 std::vector<Vector3d>* directions);
 std::string encodeRays(std::span<const Ray> rays);

@@ -2,27 +2,20 @@
 // SIGTERM mid-mission that resumes its session's map, and a recorded folder replayed.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <fstream>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "common/sim_worlds.hpp"
 #include "common/test_tmp.hpp"
+#include "pose/client/server_process.hpp"
 #include "pose/client/sim_robot.hpp"
 #include "pose/map/map_snapshot.hpp"
 #include "pose/methods/methods.hpp"
 #include "pose/sim/mission_output.hpp"
 #include "service/test_server.hpp"
-
-extern char** environ;
 
 namespace pose::test {
 namespace {
@@ -105,56 +98,14 @@ TEST(MissionThroughServer, SameMetricsAsInProcessForTheSameSeed) {
   EXPECT_EQ(resumed.objects_json(), exported.objects_json());
 }
 
-/// `pose serve` as a child process.
-struct ServerProcess {
-  ServerProcess(const fs::path& state_dir, const fs::path& port_file) {
-    fs::remove(port_file);
-    const std::string bin = POSE_BINARY;
-    std::vector<std::string> args = {bin, "serve", "--listen", "127.0.0.1:0", "--port-file", port_file.string(),
-                                     "--state-dir", state_dir.string(), "--grace", "1"};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    const std::string log = (state_dir.parent_path() / "server.log").string();
-    posix_spawn_file_actions_addopen(&fa, 2, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    EXPECT_EQ(posix_spawn(&pid, bin.c_str(), &fa, nullptr, argv.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&fa);
-    for (int i = 0; i < 300 && !fs::exists(port_file); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    std::ifstream in(port_file);
-    in >> port;
-  }
-  int stop() {  // SIGTERM, then the exit status
-    kill(pid, SIGTERM);
-    int status = 0;
-    waitpid(pid, &status, 0);
-    pid = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  client::ClientOptions clientOptions() const {
-    client::ClientOptions co;
-    co.target = "127.0.0.1:" + std::to_string(port);
-    return co;
-  }
-  ~ServerProcess() {
-    if (pid > 0) {
-      kill(pid, SIGKILL);
-      waitpid(pid, nullptr, 0);
-    }
-  }
-  pid_t pid = -1;
-  int port = 0;
-};
-
 TEST(MissionThroughServer, SigtermSavesTheMapAndARestartedServerResumesIt) {
   const fs::path dir = freshTmpDir("service_restart");
   const fs::path state = dir / "state";
   fs::create_directories(state);
   std::string before;
   {
-    ServerProcess server(state, dir / "port");
-    ASSERT_GT(server.port, 0);
+    client::ServerProcess server(POSE_BINARY, dir, state, /*grace_s=*/1.0);
+    ASSERT_GT(server.port(), 0);
     client::RobotClient c(server.clientOptions());
     ASSERT_TRUE(c.waitForConnected(10));
     c.open(openRequest("survivor"));
@@ -171,8 +122,8 @@ TEST(MissionThroughServer, SigtermSavesTheMapAndARestartedServerResumesIt) {
     EXPECT_EQ(server.stop(), 0);  // SIGTERM while the session (and its stream) is open
   }
   EXPECT_TRUE(fs::exists(state / "robots" / "survivor" / "map.posemap"));
-  ServerProcess again(state, dir / "port");
-  ASSERT_GT(again.port, 0);
+  client::ServerProcess again(POSE_BINARY, dir, state, /*grace_s=*/1.0);
+  ASSERT_GT(again.port(), 0);
   client::RobotClient c(again.clientOptions());
   ASSERT_TRUE(c.waitForConnected(10));
   v1::OpenSessionRequest r = openRequest("survivor");

@@ -71,10 +71,7 @@ void RobotClient::prepare(grpc::ClientContext* ctx, bool deadline) const {
 }
 
 v1::Session RobotClient::open(const v1::OpenSessionRequest& request) {
-  grpc::ClientContext ctx;
-  prepare(&ctx);
-  v1::Session s;
-  check("OpenSession", sessions_->OpenSession(&ctx, request, &s));
+  const v1::Session s = unary("OpenSession", *sessions_, &v1::Sessions::Stub::OpenSession, request);
   session_id_ = s.session_id();
   frames_sent_ = s.frames();
   return s;
@@ -82,13 +79,10 @@ v1::Session RobotClient::open(const v1::OpenSessionRequest& request) {
 
 void RobotClient::close(bool save_snapshot) {
   (void)finishStream();
-  grpc::ClientContext ctx;
-  prepare(&ctx);
   v1::CloseSessionRequest r;
   r.set_session_id(session_id_);
   r.set_save_snapshot(save_snapshot);
-  v1::CloseSessionResponse out;
-  check("CloseSession", sessions_->CloseSession(&ctx, r, &out));
+  (void)unary("CloseSession", *sessions_, &v1::Sessions::Stub::CloseSession, r);
 }
 
 void RobotClient::send(v1::SensorFrame frame) {
@@ -117,84 +111,52 @@ v1::StreamSummary RobotClient::finishStream() {
 }
 
 v1::RobotCommand RobotClient::next(double mission_time_s, const v1::BodyState& state, bool blocked) {
-  grpc::ClientContext ctx;
-  prepare(&ctx);
   v1::NextCommandRequest r;
   r.set_session_id(session_id_);
   r.set_mission_time_s(mission_time_s);
   *r.mutable_state() = state;
   r.set_frames_sent(frames_sent_);
   r.set_blocked(blocked);
-  v1::RobotCommand out;
-  check("NextCommand", planner_->NextCommand(&ctx, r, &out));
-  return out;
+  return unary("NextCommand", *planner_, &v1::Planner::Stub::NextCommand, r);
 }
 
 v1::Tour RobotClient::tour() {
-  grpc::ClientContext ctx;
-  prepare(&ctx);
   v1::GetTourRequest r;
   r.set_session_id(session_id_);
-  v1::Tour out;
-  check("GetTour", planner_->GetTour(&ctx, r, &out));
-  return out;
+  return unary("GetTour", *planner_, &v1::Planner::Stub::GetTour, r);
 }
 
 v1::PlannerReport RobotClient::report() {
-  grpc::ClientContext ctx;
-  prepare(&ctx);
   v1::GetReportRequest r;
   r.set_session_id(session_id_);
-  v1::PlannerReport out;
-  check("GetReport", planner_->GetReport(&ctx, r, &out));
-  return out;
+  return unary("GetReport", *planner_, &v1::Planner::Stub::GetReport, r);
 }
 
 v1::MapExport RobotClient::exportMap(bool snapshot, bool ply, bool objects) {
-  grpc::ClientContext ctx;
-  prepare(&ctx);
   v1::ExportMapRequest r;
   r.set_session_id(session_id_);
   r.set_include_snapshot(snapshot);
   r.set_include_ply(ply);
   r.set_include_objects(objects);
-  v1::MapExport out;
-  check("ExportMap", planner_->ExportMap(&ctx, r, &out));
-  return out;
+  return unary("ExportMap", *planner_, &v1::Planner::Stub::ExportMap, r);
 }
 
 v1::PostureCommand RobotClient::reportArrival(const v1::ArrivalReport& report) {
-  grpc::ClientContext ctx;
-  prepare(&ctx);
   v1::ArrivalReport r = report;
   if (r.session_id().empty()) r.set_session_id(session_id_);
-  v1::PostureCommand out;
-  check("ReportArrival", planner_->ReportArrival(&ctx, r, &out));
-  return out;
+  return unary("ReportArrival", *planner_, &v1::Planner::Stub::ReportArrival, r);
 }
 
 v1::CastRaysResponse RobotClient::castRays(const v1::CastRaysRequest& request) {
-  grpc::ClientContext ctx;
-  prepare(&ctx);
-  v1::CastRaysResponse out;
-  check("CastRays", queries_->CastRays(&ctx, request, &out));
-  return out;
+  return unary("CastRays", *queries_, &v1::Queries::Stub::CastRays, request);
 }
 
 v1::PostureGridResponse RobotClient::evaluatePostureGrid(const v1::PostureGridRequest& request) {
-  grpc::ClientContext ctx;
-  prepare(&ctx);
-  v1::PostureGridResponse out;
-  check("EvaluatePostureGrid", queries_->EvaluatePostureGrid(&ctx, request, &out));
-  return out;
+  return unary("EvaluatePostureGrid", *queries_, &v1::Queries::Stub::EvaluatePostureGrid, request);
 }
 
 v1::SolveTspResponse RobotClient::solveTsp(const v1::SolveTspRequest& request) {
-  grpc::ClientContext ctx;
-  prepare(&ctx);
-  v1::SolveTspResponse out;
-  check("SolveTsp", queries_->SolveTsp(&ctx, request, &out));
-  return out;
+  return unary("SolveTsp", *queries_, &v1::Queries::Stub::SolveTsp, request);
 }
 
 }  // namespace pose::client

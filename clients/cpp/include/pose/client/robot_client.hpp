@@ -67,6 +67,18 @@ class RobotClient {
 
  private:
   void prepare(grpc::ClientContext* ctx, bool deadline = true) const;
+  /// One unary call with this client's token and deadline; throws RpcError on failure.
+  template <typename Stub, typename Request, typename Response>
+  Response unary(const char* rpc, Stub& stub,
+                 grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&, Response*),
+                 const Request& request) const {
+    grpc::ClientContext ctx;
+    prepare(&ctx);
+    Response out;
+    const grpc::Status status = (stub.*method)(&ctx, request, &out);
+    if (!status.ok()) throw RpcError(rpc, status);
+    return out;
+  }
 
   ClientOptions options_;
   std::shared_ptr<grpc::Channel> channel_;
