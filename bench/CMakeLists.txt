@@ -14,5 +14,5 @@ target_link_libraries(pose_tsp_quality PRIVATE pose::planning CLI11::CLI11 pose_
 # Planning-service throughput (CastRays through the server vs in-process, the sensor stream).
 add_executable(pose_rpc_bench rpc/rpc_bench.cpp microbench/bench_scans.cpp)
 target_include_directories(pose_rpc_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pose_rpc_bench PRIVATE pose_server pose_client pose::engine benchmark::benchmark
+target_link_libraries(pose_rpc_bench PRIVATE pose_server pose_sim_client pose::engine benchmark::benchmark
                       benchmark::benchmark_main pose_warnings)

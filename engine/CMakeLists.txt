@@ -20,6 +20,27 @@ pose_add_module(core
   SOURCES src/core/error.cpp
   PUBLIC_DEPS Eigen3::Eigen)
 
+# The robot's vocabulary: body state, commands, detector masks, the command-source seam.
+# Below the planner, the simulator and the service, so that each of them speaks it.
+pose_add_module(robot
+  SOURCES src/robot/command.cpp
+  PUBLIC_DEPS pose::core)
+
+# Parameter profiles (engine/profiles/*.yaml), embedded in the library at build time.
+set(POSE_PROFILE_NAMES sim real)
+set(POSE_PROFILE_ENTRIES "")
+foreach(profile ${POSE_PROFILE_NAMES})
+  set(profile_file ${CMAKE_CURRENT_SOURCE_DIR}/profiles/${profile}.yaml)
+  file(READ ${profile_file} profile_text)
+  string(APPEND POSE_PROFILE_ENTRIES "      {\"${profile}\", R\"POSEYAML(${profile_text})POSEYAML\"},\n")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${profile_file})
+endforeach()
+configure_file(src/params/builtin_profiles.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_profiles.cpp @ONLY)
+pose_add_module(params
+  SOURCES src/params/parameter_set.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_profiles.cpp
+  PUBLIC_DEPS pose::core
+  PRIVATE_DEPS yaml-cpp)
+
 pose_add_module(map
   SOURCES src/map/occupancy_map.cpp src/map/map_snapshot.cpp src/map/map_export.cpp
   PUBLIC_DEPS pose::core tsl::robin_map
@@ -33,7 +54,7 @@ pose_add_module(raycast
 
 pose_add_module(sensors
   SOURCES src/sensors/lidar_model.cpp src/sensors/omni_camera.cpp src/sensors/fusion.cpp
-  PUBLIC_DEPS pose::raycast opencv_core
+  PUBLIC_DEPS pose::raycast pose::robot opencv_core
   PRIVATE_DEPS TBB::tbb)
 
 pose_add_module(semantic
@@ -52,7 +73,7 @@ pose_add_module(sim
   SOURCES src/sim/demo_world.cpp src/sim/scene_loader.cpp src/sim/mesh_import.cpp
           src/sim/sim_world.cpp src/sim/spot.cpp src/sim/ground_truth.cpp src/sim/tour.cpp
           src/sim/mission.cpp src/sim/mission_output.cpp
-  PUBLIC_DEPS pose::sensors pose::semantic pose::mapping
+  PUBLIC_DEPS pose::robot pose::sensors pose::semantic pose::mapping
   PRIVATE_DEPS yaml-cpp assimp::assimp TBB::tbb nlohmann_json::nlohmann_json
                opencv_core opencv_imgproc opencv_imgcodecs)
 # Built-in scenes are read from the source tree unless POSE_SCENES_DIR says otherwise.
@@ -65,9 +86,11 @@ pose_add_module(planning
           src/planning/tsp/tsplib.cpp
           src/planning/traversability.cpp src/planning/path_search.cpp src/planning/exploration.cpp
           src/planning/semantic_viewpoints.cpp src/planning/exploration_planner.cpp
-          src/planning/executor.cpp src/planning/posture.cpp src/planning/candidate_table.cpp
-  PUBLIC_DEPS pose::core pose::map pose::raycast pose::semantic
-  PRIVATE_DEPS opencv_core opencv_imgproc)
+          src/planning/tour_costs.cpp src/planning/executor.cpp src/planning/arrival_posture.cpp
+          src/planning/posture.cpp
+          src/planning/candidate_table.cpp
+  PUBLIC_DEPS pose::core pose::robot pose::map pose::raycast pose::semantic opencv_core
+  PRIVATE_DEPS opencv_imgproc)
 
 pose_add_module(vlm
   SOURCES src/vlm/verdict.cpp src/vlm/providers.cpp src/vlm/offline_provider.cpp
@@ -77,8 +100,8 @@ pose_add_module(vlm
   PRIVATE_DEPS CURL::libcurl nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 
 pose_add_module(methods
-  SOURCES src/methods/methods.cpp
-  PUBLIC_DEPS pose::planning pose::sim pose::vlm)
+  SOURCES src/methods/registry.cpp src/methods/profile.cpp src/methods/planner_tour.cpp
+  PUBLIC_DEPS pose::planning pose::sim pose::vlm pose::params)
 
 pose_add_module(eval
   SOURCES src/eval/suite.cpp

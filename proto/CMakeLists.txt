@@ -15,7 +15,9 @@ add_custom_command(
 add_library(pose_proto STATIC ${gen_dir}/pose/v1/pose.pb.cc ${gen_dir}/pose/v1/pose.grpc.pb.cc)
 add_library(pose::proto ALIAS pose_proto)
 # Generated code: include as system headers so the project's warnings do not apply.
-target_include_directories(pose_proto SYSTEM PUBLIC ${gen_dir})
+target_include_directories(pose_proto SYSTEM PUBLIC $<BUILD_INTERFACE:${gen_dir}>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(pose_proto PROPERTIES EXPORT_NAME proto)
 target_link_libraries(pose_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
 # Python: <build>/python/pose/v1/pose_pb2.py and pose_pb2_grpc.py, and a copy of the

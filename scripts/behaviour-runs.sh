@@ -9,7 +9,7 @@ pose="$1"; out="$2"; limit="${3:-240}"
 triples=(
   "factory_a pose 1" "factory_a sedem 2" "factory_a vlm-at-arrival 3" "factory_a pose-wo-aa 4"
   "factory_b pose-wo-vp 1" "factory_b sedem-5dof 2" "factory_b pose-wo-ps 3"
-  "warehouse pose 2" "warehouse sedem 1"
+  "warehouse pose 2" "warehouse sedem 1" "machine_shop pose 1"
 )
 run() {
   local scene=$1 method=$2 seed=$3

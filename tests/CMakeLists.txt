@@ -27,12 +27,15 @@ pose_add_test(pose_planning_test
   DEPS pose::planning)
 pose_add_test(pose_sim_test
   SOURCES sim/scene_test.cpp sim/mission_test.cpp
-  DEPS pose::sim nlohmann_json::nlohmann_json)
+  DEPS pose::sim pose::methods nlohmann_json::nlohmann_json)
 pose_add_test(pose_semantic_test
   SOURCES semantic/fusion_test.cpp semantic/object_map_test.cpp
   DEPS pose::semantic opencv_imgproc)
+pose_add_test(pose_params_test
+  SOURCES params/parameter_set_test.cpp
+  DEPS pose::methods)
 pose_add_test(pose_methods_test
-  SOURCES methods/sedem_mission_test.cpp
+  SOURCES methods/sedem_mission_test.cpp methods/registry_test.cpp
   DEPS pose::methods nlohmann_json::nlohmann_json)
 pose_add_test(pose_methods_vlm_test
   SOURCES methods/vlm_methods_test.cpp
@@ -50,7 +53,8 @@ target_compile_definitions(pose_eval_test PRIVATE POSE_BINARY="$<TARGET_FILE:pos
 # The planning service: every RPC on loopback, missions through the server, restart.
 pose_add_test(pose_service_test
   SOURCES service/service_rpc_test.cpp service/service_mission_test.cpp service/wire_fuzz_test.cpp
-  DEPS pose_server pose_client nlohmann_json::nlohmann_json)
+          service/arrival_test.cpp
+  DEPS pose_server pose_sim_client nlohmann_json::nlohmann_json)
 add_dependencies(pose_service_test pose)
 target_compile_definitions(pose_service_test PRIVATE POSE_BINARY="$<TARGET_FILE:pose>"
                            POSE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/service/data")
@@ -61,3 +65,16 @@ add_test(NAME pose_python_client_test
 set_tests_properties(pose_python_client_test PROPERTIES
   ENVIRONMENT "POSE_BINARY=$<TARGET_FILE:pose>;PYTHONPATH=${PROJECT_BINARY_DIR}/python"
   TIMEOUT 300)
+
+# Behaviour lock: the missions of tests/behaviour/triples.txt give exactly the metrics.json
+# in tests/behaviour/golden/ (compute block aside; scripts/update-golden.sh regenerates).
+add_test(NAME pose_behaviour_golden
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/behaviour/check_golden.sh $<TARGET_FILE:pose>
+                 ${CMAKE_CURRENT_BINARY_DIR}/tmp/behaviour_golden)
+set_tests_properties(pose_behaviour_golden PROPERTIES TIMEOUT 900)
+
+# The installed CMake package, tried as a new user would (engine and robot-client consumers).
+add_test(NAME pose_install_test
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.sh ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/tmp/install_test)
+set_tests_properties(pose_install_test PROPERTIES TIMEOUT 900)

@@ -17,11 +17,11 @@ namespace {
 void BM_Fusion(benchmark::State& state) {
   const sim::SimWorld world = sim::buildWorld(sim::loadBuiltinScene("factory_a"));
   const sim::SpotParams spot;
-  const sim::SpotState st{7.0, 2.4, kPi / 2, -15 * kDegToRad, 0.0};
+  const robot::BodyState st{7.0, 2.4, kPi / 2, -15 * kDegToRad, 0.0};
   const sensors::LidarModel lidar;  // 64 × 1024
-  const sensors::LidarScan scan = lidar.simulate(world.scene, st.lidarPose(spot));
+  const sensors::LidarScan scan = lidar.simulate(world.scene, sim::lidarPose(st, spot));
   const sensors::Panorama pano(1024, 512);
-  const sensors::CameraFrame frame = pano.render(world.scene, st.cameraPose(spot));
+  const sensors::CameraFrame frame = pano.render(world.scene, sim::cameraPose(st, spot));
   std::unordered_map<int32_t, uint16_t> class_of;
   for (const sim::ObjectSpec& o : world.spec.objects) class_of[static_cast<int32_t>(o.instance_id)] = world.classId(o.semantic_class);
   sensors::FusionOptions options;
@@ -30,7 +30,7 @@ void BM_Fusion(benchmark::State& state) {
   size_t detections = 0;
   for (auto _ : state) {
     const auto masks = sensors::masksFromInstanceImage(frame.instance, [&](int32_t id) { return class_of[id]; });
-    const sensors::FusionResult fused = sensors::fuseScan(scan, pano, frame.instance, frame.T_W_C, masks, options);
+    const sensors::FusionResult fused = sensors::fuseScan(scan.points_W, pano, frame.instance, frame.T_W_C, masks, options);
     objects.integrate(fused.detections, frame.rgb, frame.T_W_C, 0.0);
     detections = fused.detections.size();
   }

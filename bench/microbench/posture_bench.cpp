@@ -23,8 +23,8 @@ struct PostureFixture {
     const sensors::LidarModel lidar;  // 64 × 1024
     raycast::ScanInserter inserter({.max_range_m = 8.0});
     for (double x : {6.0, 7.0, 8.0}) {
-      const sim::SpotState st{x, 2.0, kPi / 2, 0.0, 0.0};
-      const sensors::LidarScan scan = lidar.simulate(world.scene, st.lidarPose(spot));
+      const robot::BodyState st{x, 2.0, kPi / 2, 0.0, 0.0};
+      const sensors::LidarScan scan = lidar.simulate(world.scene, sim::lidarPose(st, spot));
       inserter.insert(scan.origin_W, scan.points_W, &map);
     }
     for (size_t i = 0; i < world.spec.objects.size(); ++i) {
@@ -33,8 +33,8 @@ struct PostureFixture {
         query.object_box_W = AlignedBox3d(b.min().cast<double>(), b.max().cast<double>());
       }
     }
-    const sim::SpotState at{7.0, 2.0, kPi / 2, 0.0, 0.0};
-    query.sensor_W = at.lidarPose(spot).translation();
+    const robot::BodyState at{7.0, 2.0, kPi / 2, 0.0, 0.0};
+    query.sensor_W = sim::lidarPose(at, spot).translation();
     query.yaw_rad = kPi / 2;
   }
 };

@@ -10,6 +10,7 @@
 
 #include "pose/raycast/scan_inserter.hpp"
 #include "pose/sim/mission.hpp"
+#include "pose/methods/profile.hpp"
 
 namespace pose::bench {
 namespace {
@@ -18,7 +19,7 @@ struct SimFixture {
   sim::SimWorld world;
   sim::SpotParams spot;
   sim::GroundTruth truth;
-  std::vector<sim::SpotState> poses;  ///< 1 s apart along a collision-free straight drive
+  std::vector<robot::BodyState> poses;  ///< 1 s apart along a collision-free straight drive
 };
 
 const SimFixture& fixture(const std::string& scene) {
@@ -27,14 +28,14 @@ const SimFixture& fixture(const std::string& scene) {
   if (!f) {
     f = std::make_unique<SimFixture>();
     f->world = sim::buildWorld(sim::loadBuiltinScene(scene));
-    f->spot = sim::SpotParams::forProfile(f->world.spec.profile);
+    f->spot = methods::builtinProfile(f->world.spec.profile).spot;
     f->truth = sim::buildGroundTruth(f->world, f->spot, {});
     const sim::PlanarPose& s = f->world.spec.starts.front();
-    sim::SpotState st{s.x_m, s.y_m, s.yaw_rad, 0, 0};
+    robot::BodyState st{s.x_m, s.y_m, s.yaw_rad, 0, 0};
     // Drive forward until blocked, 1 s per step, then turn back and forth.
     for (int k = 0; k < 120; ++k) {
       f->poses.push_back(st);
-      sim::SpotState next = st;
+      robot::BodyState next = st;
       next.x_m += f->spot.speed_mps * std::cos(st.yaw_rad);
       next.y_m += f->spot.speed_mps * std::sin(st.yaw_rad);
       if (sim::footprintCollides(f->world.scene, f->spot, next.x_m, next.y_m, next.yaw_rad) ||
@@ -59,7 +60,7 @@ void simStep(benchmark::State& state, const std::string& scene) {
     sim::CoverageTracker coverage(f.truth);
     state.ResumeTiming();
     for (size_t k = 0; k < f.poses.size(); ++k) {
-      const sensors::LidarScan scan = lidar.simulate(f.world.scene, f.poses[k].lidarPose(f.spot), 1, k);
+      const sensors::LidarScan scan = lidar.simulate(f.world.scene, sim::lidarPose(f.poses[k], f.spot), 1, k);
       inserter.insert(scan.origin_W, scan.points_W, &m);
       coverage.update(m, inserter.lastTouchedBlocks());
     }

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <functional>
+#include <optional>
 #include <string>
 
 namespace pose::cli {
@@ -25,15 +26,18 @@ struct SimArgs {
   std::string tour;
   uint64_t seed = 1;
   std::string out_dir = "out/sim";
-  double time_limit_s = 1200.0;
-  double scan_rate_hz = 1.0;  // defaults = sim::MissionOptions'
-  int channels = 32;
-  int columns = 512;
-  double noise_m = 0.02;        // OS-1-class range noise; the seed draws it
-  double start_jitter_m = 0.5;  // the seed also moves the start
+  /// A parameter file over the scene's profile (engine/profiles/<profile>.yaml).
+  std::string params_file;
+  // Flags over the profile's values (unset: the profile decides).
+  std::optional<double> time_limit_s;     // mission.time_limit_s
+  std::optional<double> scan_rate_hz;     // lidar.scan_rate_hz
+  std::optional<int> channels;            // lidar.channels
+  std::optional<int> columns;             // lidar.columns
+  std::optional<double> noise_m;          // lidar.range_noise_std_m
+  std::optional<double> start_jitter_m;   // mission.start_jitter_m
+  std::optional<double> camera_period_s;  // camera.period_s
   bool no_semantic = false;
   bool no_clouds = false;     // skip the PLY/PCD clouds (the benchmark suite does)
-  double camera_period_s = 3.0;
   // VLM provider (methods with VLM use); POSE_VLM_* in the environment fill what is unset.
   std::string vlm_provider;  // offline | openai | record | replay
   std::string vlm_url;

@@ -4,7 +4,10 @@
 #include <fstream>
 #include <filesystem>
 #include <memory>
+#include <optional>
+#include <sstream>
 #include <string>
+#include <utility>
 
 #include <unistd.h>
 
@@ -15,6 +18,7 @@
 #include "pose/core/error.hpp"
 #include "pose/map/map_export.hpp"
 #include "pose/methods/methods.hpp"
+#include "pose/params/parameter_set.hpp"
 #include "pose/sim/mission_output.hpp"
 
 namespace pose::cli {
@@ -56,136 +60,154 @@ int runReplay(const SimArgs& a) {
   return 0;
 }
 
-int runSim(const SimArgs& a) {
-  if (!a.replay_dir.empty()) return runReplay(a);
-  sim::SceneSpec spec = std::filesystem::exists(a.scene) ? sim::loadSceneFile(a.scene) : sim::loadBuiltinScene(a.scene);
-  std::unique_ptr<sim::TourSource> source;
-  if (a.method == "scripted") {
-    if (a.tour.empty()) throw InvalidArgument("pose sim: --method scripted needs --tour FILE");
-    source = std::make_unique<sim::ScriptedTour>(sim::loadTourFile(a.tour));
-  } else if (!a.tour.empty()) {
-    throw InvalidArgument("pose sim: --tour is only for --method scripted (got --method " + a.method + ")");
+/// The scene's parameter profile with --params and the flags over it.
+methods::Profile missionProfile(const SimArgs& a, const sim::SceneSpec& spec, std::string* parameters_yaml) {
+  params::ParameterSet set = params::ParameterSet::builtin(spec.profile);
+  if (!a.params_file.empty()) {
+    std::ifstream in(a.params_file);
+    if (!in) throw IoError("pose sim: cannot read --params '" + a.params_file + "'");
+    std::ostringstream text;
+    text << in.rdbuf();
+    *parameters_yaml = text.str();
+    set.overrideFrom(*parameters_yaml, a.params_file);
   }
-  const sim::SpotParams spot = sim::SpotParams::forProfile(spec.profile);
-  sim::MissionOptions options;
-  options.seed = a.seed;
-  options.time_limit_s = a.time_limit_s;
-  options.scan_rate_hz = a.scan_rate_hz;
-  options.ray_range_m = spec.profile == "real" ? 3.5 : 8.0;  // ρ_max (DESIGN.md §4)
-  options.lidar.channels = a.channels;
-  options.lidar.columns = a.columns;
-  options.lidar.range_noise_std_m = a.noise_m;
-  options.start_jitter_m = a.start_jitter_m;
-  options.fusion.detection_range_m = spec.profile == "real" ? 3.5 : 6.0;  // d_max (DESIGN.md §4)
-  options.semantic_mapping = !a.no_semantic;
-  options.camera_period_s = a.camera_period_s;
+  const std::pair<const std::optional<double>*, const char*> numbers[] = {
+      {&a.time_limit_s, "mission.time_limit_s"}, {&a.scan_rate_hz, "lidar.scan_rate_hz"},
+      {&a.noise_m, "lidar.range_noise_std_m"},   {&a.start_jitter_m, "mission.start_jitter_m"},
+      {&a.camera_period_s, "camera.period_s"}};
+  for (const auto& [value, key] : numbers) {
+    if (*value) set.setNumber(key, **value, "command line");
+  }
+  if (a.channels) set.setNumber("lidar.channels", *a.channels, "--channels");
+  if (a.columns) set.setNumber("lidar.columns", *a.columns, "--columns");
+  return methods::buildProfile(set);
+}
 
-  std::printf("pose sim: scene %s (%.1f x %.1f m, %zu objects), method %s, seed %llu\n", spec.name.c_str(),
-              spec.size_m.x(), spec.size_m.y(), spec.objects.size(), a.method.c_str(),
-              static_cast<unsigned long long>(a.seed));
-  const sim::SimWorld world = sim::buildWorld(std::move(spec));
-  // Through a planning server: the planner runs there, fed by this robot's frames.
+/// Where the mission's commands come from: a scripted tour, the planner in this process,
+/// or (pose robot) the planning server, fed by this robot's frames.
+struct MissionSource {
+  std::unique_ptr<robot::CommandSource> source;
   std::unique_ptr<client::RobotClient> rpc;
   client::RemoteTour* remote = nullptr;
   std::unique_ptr<client::FrameRecorder> recorder;
-  if (!a.server.empty()) {
-    if (a.method == "scripted") throw InvalidArgument("pose robot: the server runs planner methods, not scripted tours");
-    rpc = std::make_unique<client::RobotClient>(clientOptions(a));
-    connect(*rpc, a.server);
-    const v1::OpenSessionRequest open =
-        client::openRequestFor(world, a.robot_name, a.method, a.seed, options, a.vlm_provider);
-    const v1::Session session = rpc->open(open);
-    std::printf("planning server %s: session %s (robot %s, method %s)\n", a.server.c_str(),
-                session.session_id().c_str(), session.robot_name().c_str(), session.method().c_str());
-    auto tour = std::make_unique<client::RemoteTour>(*rpc, a.method, spot, world.class_names);
-    remote = tour.get();
-    if (!a.record_dir.empty()) recorder = std::make_unique<client::FrameRecorder>(a.record_dir, open);
-    source = std::move(tour);
-  }
-  if (!source) {  // throws for unknown names
-    methods::RunSettings run;
-    run.provider = vlm::ProviderConfig::fromEnvironment(vlm::ProviderConfig{});
-    if (!a.vlm_provider.empty()) run.provider.kind = a.vlm_provider;
-    if (!a.vlm_url.empty()) run.provider.http.base_url = a.vlm_url;
-    if (!a.vlm_cache.empty()) run.provider.cache_path = a.vlm_cache;
-    run.out_dir = a.out_dir;
-    source = methods::makePlannerTour(a.method, world, spot, a.seed, run, /*use_environment=*/false);
-  }
-  sim::GroundTruthOptions gt_options;
-  gt_options.ray_range_m = options.ray_range_m;
-  gt_options.sweep_spacing_m = world.spec.profile == "real" ? 1.0 : 2.0;
-  const sim::GroundTruth truth = sim::buildGroundTruth(world, spot, gt_options);
-  std::printf("ground truth: %zu targets, %zu surface voxels; scene volume V = %zu voxels from %zu sweep poses\n",
-              truth.targets.size(), truth.targetVoxels(), truth.scene_volume_voxels, truth.sweep_poses);
+};
 
+MissionSource remoteSource(const SimArgs& a, const sim::SimWorld& world, const methods::Profile& profile,
+                           const sim::MissionOptions& options, const std::string& parameters_yaml) {
+  if (a.method == "scripted") throw InvalidArgument("pose robot: the server runs planner methods, not scripted tours");
+  MissionSource m;
+  m.rpc = std::make_unique<client::RobotClient>(clientOptions(a));
+  connect(*m.rpc, a.server);
+  v1::OpenSessionRequest open =
+      client::openRequestFor(world, profile, a.robot_name, a.method, a.seed, options, a.vlm_provider);
+  open.set_parameters_yaml(parameters_yaml);
+  const v1::Session session = m.rpc->open(open);
+  std::printf("planning server %s: session %s (robot %s, method %s)\n", a.server.c_str(), session.session_id().c_str(),
+              session.robot_name().c_str(), session.method().c_str());
+  auto tour = std::make_unique<client::RemoteTour>(*m.rpc, a.method, profile.spot, world.class_names);
+  m.remote = tour.get();
+  if (!a.record_dir.empty()) m.recorder = std::make_unique<client::FrameRecorder>(a.record_dir, open);
+  m.source = std::move(tour);
+  return m;
+}
+
+MissionSource missionSource(const SimArgs& a, const sim::SimWorld& world, const methods::Profile& profile,
+                            const sim::MissionOptions& options, const std::string& parameters_yaml) {
+  if (a.method == "scripted") {
+    if (a.tour.empty()) throw InvalidArgument("pose sim: --method scripted needs --tour FILE");
+    if (!a.server.empty()) return remoteSource(a, world, profile, options, parameters_yaml);  // refuses it
+    return {std::make_unique<sim::ScriptedTour>(sim::loadTourFile(a.tour)), nullptr, nullptr, nullptr};
+  }
+  if (!a.tour.empty()) {
+    throw InvalidArgument("pose sim: --tour is only for --method scripted (got --method " + a.method + ")");
+  }
+  if (!a.server.empty()) return remoteSource(a, world, profile, options, parameters_yaml);
+  methods::RunSettings run;
+  run.provider = vlm::ProviderConfig::fromEnvironment(vlm::ProviderConfig{});
+  if (!a.vlm_provider.empty()) run.provider.kind = a.vlm_provider;
+  if (!a.vlm_url.empty()) run.provider.http.base_url = a.vlm_url;
+  if (!a.vlm_cache.empty()) run.provider.cache_path = a.vlm_cache;
+  run.out_dir = a.out_dir;
+  const methods::MissionBrief brief = methods::MissionBrief::fromWorld(world, profile);
+  return {methods::makePlannerTour(a.method, brief, profile.spot, a.seed, run, /*use_environment=*/false), nullptr,
+          nullptr, nullptr};  // throws for unknown names
+}
+
+/// Progress lines (rewritten in place on a terminal, one a minute otherwise) and the camera
+/// frames of the posture observations as PNGs.
+sim::MissionHooks missionHooks(const SimArgs& a, MissionSource* m) {
   const bool tty = isatty(fileno(stdout)) != 0;
-  double last_print = -1e9;
-  auto progress = [&](const sim::TimeSample& s, double wall_s) {
-    if (!tty && s.t_s - last_print < 60.0) return;
-    last_print = s.t_s;
+  auto last_print = std::make_shared<double>(-1e9);
+  sim::MissionHooks hooks;
+  hooks.progress = [tty, last_print](const sim::TimeSample& s, double wall_s) {
+    if (!tty && s.t_s - *last_print < 60.0) return;
+    *last_print = s.t_s;
     std::printf("%s  t %6.0f s  C_o %5.1f %%  C_s %5.1f %%  dist %6.1f m  postures %3d  %5.0fx real time%s",
                 tty ? "\r" : "", s.t_s, 100 * s.c_o, 100 * s.c_s, s.dist_m, s.n_post,
                 wall_s > 0 ? s.t_s / wall_s : 0.0, tty ? "" : "\n");
     std::fflush(stdout);
   };
-  // Camera frames of the posture observations, for viewing.
   const std::filesystem::path frames = std::filesystem::path(a.out_dir) / "frames";
   std::filesystem::create_directories(frames);
-  auto observation = [&](const sensors::CameraFrame& f, int k) {
+  hooks.on_observation = [frames](const sensors::CameraFrame& f, int k) {
     char name[64];
     std::snprintf(name, sizeof(name), "obs_%03d", k);
     cv::imwrite((frames / (std::string(name) + "_rgb.png")).string(), f.rgb);
     cv::imwrite((frames / (std::string(name) + "_instance.png")).string(), sensors::colorizeInstances(f.instance));
   };
-  sim::MissionHooks hooks{.progress = progress, .on_observation = observation};
-  if (remote != nullptr) hooks.on_frame = remote->frameHook(recorder.get());
-  const sim::MissionResult r = sim::runMission(world, truth, spot, *source, options, hooks);
-  if (tty) std::printf("\n");
-  if (rpc) {
-    const v1::StreamSummary summary = rpc->finishStream();
-    const v1::MapExport m = rpc->exportMap(false, !a.no_clouds, false);
-    std::printf("planning server: %llu frames mapped (%llu rejected), %llu occupied voxels in its map "
-                "(this robot's evaluator: %zu); %.1f s waiting on NextCommand, %.1f s encoding and sending frames\n",
-                static_cast<unsigned long long>(summary.frames_accepted()),
-                static_cast<unsigned long long>(summary.frames_rejected()),
-                static_cast<unsigned long long>(m.occupied_voxels()), r.map->countAll().occupied,
-                remote->commandWallS(), remote->streamWallS());
-    for (const std::string& why : summary.rejections()) std::printf("  rejected %s\n", why.c_str());
-    if (!a.no_clouds) {
-      std::filesystem::create_directories(a.out_dir);
-      std::ofstream(std::filesystem::path(a.out_dir) / "server_occupied_voxels.ply", std::ios::binary)
-          << m.occupied_ply();
-    }
-    rpc->close(a.save_snapshot);
-    if (recorder) std::printf("recorded %zu frames in %s\n", recorder->frames(), a.record_dir.c_str());
+  if (m->remote != nullptr) hooks.on_frame = m->remote->frameHook(m->recorder.get());
+  return hooks;
+}
+
+/// pose robot: what the server holds after the mission; closes the session.
+void finishRemote(const SimArgs& a, const sim::MissionResult& r, MissionSource& m) {
+  const v1::StreamSummary summary = m.rpc->finishStream();
+  const v1::MapExport exported = m.rpc->exportMap(false, !a.no_clouds, false);
+  std::printf("planning server: %llu frames mapped (%llu rejected), %llu occupied voxels in its map "
+              "(this robot's evaluator: %zu); %.1f s waiting on NextCommand, %.1f s encoding and sending frames\n",
+              static_cast<unsigned long long>(summary.frames_accepted()),
+              static_cast<unsigned long long>(summary.frames_rejected()),
+              static_cast<unsigned long long>(exported.occupied_voxels()), r.outputs.map->countAll().occupied,
+              m.remote->commandWallS(), m.remote->streamWallS());
+  for (const std::string& why : summary.rejections()) std::printf("  rejected %s\n", why.c_str());
+  if (!a.no_clouds) {
+    std::filesystem::create_directories(a.out_dir);
+    std::ofstream(std::filesystem::path(a.out_dir) / "server_occupied_voxels.ply", std::ios::binary)
+        << exported.occupied_ply();
   }
-  sim::writeMissionOutputs(r, world, truth, a.out_dir, !a.no_clouds);
-  if (!r.planner_cycle_ms.empty()) {
-    const sim::CycleTimeStats c = sim::cycleTimeStats(r.planner_cycle_ms);
+  m.rpc->close(a.save_snapshot);
+  if (m.recorder) std::printf("recorded %zu frames in %s\n", m.recorder->frames(), a.record_dir.c_str());
+}
+
+void printPlanner(const sim::MissionResult& r, const SimArgs& a, bool remote) {
+  if (!r.compute.planner_cycle_ms.empty()) {
+    const sim::CycleTimeStats c = sim::cycleTimeStats(r.compute.planner_cycle_ms);
     std::printf("planner: %zu cycles, mean %.1f ms, p95 %.1f ms, max %.1f ms; %zu drives cut short by collisions\n",
-                c.cycles, c.mean_ms, c.p95_ms, c.max_ms, r.collisions);
+                c.cycles, c.mean_ms, c.p95_ms, c.max_ms, r.metrics.collisions);
   }
-  if (!r.events.empty()) {
+  const auto& events = r.outputs.events;
+  if (!events.empty()) {
     std::printf("last planner events (all in events.log):\n");
-    for (size_t k = r.events.size() > 3 ? r.events.size() - 3 : 0; k < r.events.size(); ++k) {
-      std::printf("  %7.1f s  %s\n", r.events[k].first, r.events[k].second.c_str());
+    for (size_t k = events.size() > 3 ? events.size() - 3 : 0; k < events.size(); ++k) {
+      std::printf("  %7.1f s  %s\n", events[k].first, events[k].second.c_str());
     }
   }
-  if (r.vlm) {
-    const std::string calls = rpc ? "saved by the server under its --state-dir" : "in " + a.out_dir + "/vlm";
+  if (const std::optional<robot::VlmReport>& v = r.metrics.vlm) {
+    const std::string calls = remote ? "saved by the server under its --state-dir" : "in " + a.out_dir + "/vlm";
     std::printf("vlm: %s; %zu sessions, %zu consults, %zu heartbeats, %zu arrival calls, %zu failed; %.1f k tokens%s "
                 "by t_eff (calls %s)\n",
-                r.vlm->provider.c_str(), r.vlm->sessions, r.vlm->consults, r.vlm->heartbeats, r.vlm->arrivals,
-                r.vlm->failures, r.tokens_k, r.vlm->tokens_estimated ? " (estimated)" : "", calls.c_str());
+                v->provider.c_str(), v->sessions, v->consults, v->heartbeats, v->arrivals, v->failures,
+                r.metrics.tokens_k, v->tokens_estimated ? " (estimated)" : "", calls.c_str());
   }
-  std::printf("end: %s at %.0f s; t_eff %.0f s, C_o %.1f %%, C_s %.1f %%, AUC_o %.3f, %.0f m, %d postures\n",
-              r.end_reason.c_str(), r.t_end_s, r.t_eff_s, 100 * r.c_o, 100 * r.c_s, r.auc_o_own, r.l_eff_m,
-              r.n_post);
-  if (r.objects) {
+}
+
+void printObjects(const sim::MissionResult& r, const sim::SimWorld& world, const sim::GroundTruth& truth) {
+  if (r.outputs.objects) {
     std::printf("objects: %zu detected (%zu frames; %zu LiDAR points on objects, %zu rejected at mask edges)\n",
-                r.objects->objects().size(), r.frames, r.fusion.accepted, r.fusion.edge_rejected);
+                r.outputs.objects->objects().size(), r.metrics.frames, r.metrics.fusion.accepted,
+                r.metrics.fusion.edge_rejected);
     size_t fragments = 0;
-    for (const auto& obj : r.objects->objects()) {
+    for (const auto& obj : r.outputs.objects->objects()) {
       if (obj->voxelCount() < 20) {  // a few mis-labelled points at a mask border
         ++fragments;
         continue;
@@ -201,14 +223,44 @@ int runSim(const SimArgs& a) {
     if (fragments > 0) std::printf("  (+%zu fragments of fewer than 20 voxels, in objects.json)\n", fragments);
   }
   std::printf("target coverage (share of S_o* %s):\n",
-              r.objects ? "reconstructed by the object models" : "seen occupied in the map");
+              r.outputs.objects ? "reconstructed by the object models" : "seen occupied in the map");
   for (size_t i = 0; i < truth.targets.size(); ++i) {
-    std::printf("  %-16s %5.1f %%\n", truth.targets[i].name.c_str(), 100.0 * r.target_coverage[i]);
+    std::printf("  %-16s %5.1f %%\n", truth.targets[i].name.c_str(), 100.0 * r.metrics.target_coverage[i]);
   }
-  std::printf("compute: %.1f s wall for %.0f s simulated (%.0fx real time); %zu scans, %.2f M points\n", r.wall_s,
-              r.t_end_s, r.t_end_s / r.wall_s, r.scans, static_cast<double>(r.points) / 1e6);
-  std::printf("wrote %s/{metrics.json, timeseries.csv, topdown.png, occupied_voxels.ply, objects.{json,ply,pcd}, frames/}\n",
-              a.out_dir.c_str());
+}
+
+int runSim(const SimArgs& a) {
+  if (!a.replay_dir.empty()) return runReplay(a);
+  sim::SceneSpec spec = std::filesystem::exists(a.scene) ? sim::loadSceneFile(a.scene) : sim::loadBuiltinScene(a.scene);
+  std::string parameters_yaml;
+  const methods::Profile profile = missionProfile(a, spec, &parameters_yaml);
+  sim::MissionOptions options = profile.mission;
+  options.seed = a.seed;
+  options.semantic_mapping = !a.no_semantic;
+  std::printf("pose sim: scene %s (%.1f x %.1f m, %zu objects), method %s, seed %llu, profile %s\n", spec.name.c_str(),
+              spec.size_m.x(), spec.size_m.y(), spec.objects.size(), a.method.c_str(),
+              static_cast<unsigned long long>(a.seed), profile.name.c_str());
+  const sim::SimWorld world = sim::buildWorld(std::move(spec));
+  MissionSource m = missionSource(a, world, profile, options, parameters_yaml);
+  const sim::GroundTruth truth = sim::buildGroundTruth(world, profile.spot, profile.ground_truth);
+  std::printf("ground truth: %zu targets, %zu surface voxels; scene volume V = %zu voxels from %zu sweep poses\n",
+              truth.targets.size(), truth.targetVoxels(), truth.scene_volume_voxels, truth.sweep_poses);
+  const sim::MissionHooks hooks = missionHooks(a, &m);
+  const sim::MissionResult r = sim::runMission(world, truth, profile.spot, *m.source, options, hooks);
+  if (isatty(fileno(stdout)) != 0) std::printf("\n");
+  if (m.rpc) finishRemote(a, r, m);
+  sim::writeMissionOutputs(r, world, truth, a.out_dir, !a.no_clouds);
+  printPlanner(r, a, m.rpc != nullptr);
+  const sim::MissionMetrics& k = r.metrics;
+  std::printf("end: %s at %.0f s; t_eff %.0f s, C_o %.1f %%, C_s %.1f %%, AUC_o %.3f, %.0f m, %d postures\n",
+              k.end_reason.c_str(), k.t_end_s, k.t_eff_s, 100 * k.c_o, 100 * k.c_s, k.auc_o_own, k.l_eff_m, k.n_post);
+  printObjects(r, world, truth);
+  std::printf("compute: %.1f s wall for %.0f s simulated (%.0fx real time); %zu scans, %.2f M points\n",
+              r.compute.wall_s, k.t_end_s, k.t_end_s / r.compute.wall_s, r.compute.scans,
+              static_cast<double>(r.compute.points) / 1e6);
+  std::printf("wrote %s/{metrics.json, timeseries.csv, topdown.png, trajectory.json, %sframes/}\n", a.out_dir.c_str(),
+              a.no_clouds ? (r.outputs.objects ? "objects.json, " : "")
+                          : (r.outputs.objects ? "occupied_voxels.ply, objects.{json,ply,pcd}, " : "occupied_voxels.ply, "));
   return 0;
 }
 
@@ -216,22 +268,21 @@ int runSim(const SimArgs& a) {
 
 void addSimOptions(CLI::App* cmd, SimArgs* a) {
   cmd->add_option("--scene", a->scene, "built-in scene name or scene file")->capture_default_str();
-  cmd->add_option("--method", a->method,
-                  "tour source: sedem, sedem-5dof, vlm-at-arrival, pose, pose-wo-vp, pose-wo-ps, pose-wo-aa, or "
-                  "scripted (with --tour)")
+  cmd->add_option("--method", a->method, "command source: " + methods::methodList() + ", or scripted (with --tour)")
       ->capture_default_str();
   cmd->add_option("--tour", a->tour, "tour file for --method scripted");
   cmd->add_option("--seed", a->seed, "random seed")->capture_default_str();
   cmd->add_option("--out", a->out_dir, "output folder")->capture_default_str();
-  cmd->add_option("--time-limit", a->time_limit_s, "mission time limit (s)")->capture_default_str();
-  cmd->add_option("--scan-rate", a->scan_rate_hz, "LiDAR scans per second")->capture_default_str();
-  cmd->add_option("--channels", a->channels, "LiDAR channels")->capture_default_str();
-  cmd->add_option("--columns", a->columns, "LiDAR columns")->capture_default_str();
-  cmd->add_option("--noise", a->noise_m, "LiDAR range noise sigma (m)")->capture_default_str();
-  cmd->add_option("--start-jitter", a->start_jitter_m, "seeded start offset up to this distance (m), random yaw")
-      ->capture_default_str();
-  cmd->add_option("--camera-period", a->camera_period_s, "seconds between camera frames while moving")
-      ->capture_default_str();
+  cmd->add_option("--params", a->params_file,
+                  "YAML file of parameters over the scene's profile (keys as in engine/profiles/sim.yaml)");
+  cmd->add_option("--time-limit", a->time_limit_s, "mission time limit (s) [profile: 1200]");
+  cmd->add_option("--scan-rate", a->scan_rate_hz, "LiDAR scans per second [profile: 1]");
+  cmd->add_option("--channels", a->channels, "LiDAR channels [profile: 32]");
+  cmd->add_option("--columns", a->columns, "LiDAR columns [profile: 512]");
+  cmd->add_option("--noise", a->noise_m, "LiDAR range noise sigma (m) [profile: 0.02]");
+  cmd->add_option("--start-jitter", a->start_jitter_m,
+                  "seeded start offset up to this distance (m), random yaw [profile: 0.5]");
+  cmd->add_option("--camera-period", a->camera_period_s, "seconds between camera frames while moving [profile: 3]");
   cmd->add_flag("--no-semantic", a->no_semantic, "no camera-LiDAR fusion: C_o from the occupancy map");
   cmd->add_flag("--no-clouds", a->no_clouds, "do not write occupied_voxels.ply and objects.{ply,pcd}");
   cmd->add_option("--vlm", a->vlm_provider,

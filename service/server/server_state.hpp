@@ -1,6 +1,11 @@
 #pragma once
 /// What every service of the planning server shares: the options, the open sessions, the
 /// structured log, authentication and the mapping of engine errors to gRPC status codes.
+///
+/// Thread-safety: every member may be called from any gRPC thread at once. The session
+/// table is guarded by one mutex (held only to look up, add or remove a session, never
+/// while a session works), the log by another; options are immutable after construction.
+/// Sessions are shared_ptr so that a call keeps its session alive while another closes it.
 #include <atomic>
 #include <map>
 #include <memory>

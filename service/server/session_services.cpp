@@ -40,7 +40,7 @@ class FrameReader final : public grpc::ServerReadReactor<v1::SensorFrame> {
         throw InvalidArgument("session_id '" + frame_.session_id() + "' differs from the stream's session '" +
                               session_->id() + "'");
       }
-      const DecodedFrame d = session_->decode(frame_);
+      const wire::DecodedFrame d = wire::decodeFrame(frame_, session_->frameFormat());
       summary_->set_points_inserted(summary_->points_inserted() + session_->mapFrame(d));
       summary_->set_frames_accepted(summary_->frames_accepted() + 1);
     } catch (const NotFound& e) {
@@ -224,7 +224,7 @@ grpc::ServerUnaryReactor* SessionsService::OpenSession(grpc::CallbackServerConte
     const auto s = state_.open(*request);
     *response = s->describe();
     state_.log("info", "session_opened", {{"session", s->id()}, {"robot", request->robot_name()},
-                                          {"method", s->settings().method}, {"profile", s->settings().profile},
+                                          {"method", s->settings().method}, {"profile", s->settings().profile()},
                                           {"resumed", s->resumed()}, {"frames", s->framesMapped()}});
   });
 }

@@ -92,7 +92,7 @@ v1::Box toWire(const AlignedBox3d& b) {
   return out;
 }
 
-v1::BodyState toWire(const sim::SpotState& s) {
+v1::BodyState toWire(const robot::BodyState& s) {
   v1::BodyState out;
   out.set_x(s.x_m);
   out.set_y(s.y_m);
@@ -102,7 +102,7 @@ v1::BodyState toWire(const sim::SpotState& s) {
   return out;
 }
 
-sim::SpotState fromWire(const v1::BodyState& s, const std::string& field) {
+robot::BodyState fromWire(const v1::BodyState& s, const std::string& field) {
   requireFinite(s.x(), field + ".x");
   requireFinite(s.y(), field + ".y");
   requireFinite(s.yaw(), field + ".yaw");
@@ -276,7 +276,7 @@ Isometry3d cameraPose(const v1::Image& image, const std::string& field) {
   return T;
 }
 
-void encodeMasks(const cv::Mat& instance, const std::vector<sensors::MaskInfo>& masks,
+void encodeMasks(const cv::Mat& instance, const std::vector<robot::MaskInfo>& masks,
                  const std::vector<std::string>& class_names, v1::InstanceMask* out) {
   double lo = 0, hi = 0;
   cv::minMaxLoc(instance, &lo, &hi);
@@ -284,7 +284,7 @@ void encodeMasks(const cv::Mat& instance, const std::vector<sensors::MaskInfo>& 
   cv::Mat ids;
   instance.convertTo(ids, CV_16UC1);
   encodePng(ids, out->mutable_ids());
-  for (const sensors::MaskInfo& m : masks) {
+  for (const robot::MaskInfo& m : masks) {
     v1::MaskLabel* l = out->add_labels();
     l->set_mask_id(m.mask_id);
     l->set_class_name(m.class_id < class_names.size() ? class_names[m.class_id] : "");
@@ -293,7 +293,7 @@ void encodeMasks(const cv::Mat& instance, const std::vector<sensors::MaskInfo>& 
 }
 
 cv::Mat decodeMasks(const v1::InstanceMask& mask, const std::vector<std::string>& class_names,
-                    std::vector<sensors::MaskInfo>* masks, const std::string& field) {
+                    std::vector<robot::MaskInfo>* masks, const std::string& field) {
   const cv::Mat ids = decodeImage(mask.ids(), CV_16UC1, field + ".ids");
   cv::Mat instance;
   ids.convertTo(instance, CV_32SC1);
@@ -309,7 +309,7 @@ cv::Mat decodeMasks(const v1::InstanceMask& mask, const std::vector<std::string>
     if (!(l.score() >= 0.0f && l.score() <= 1.0f)) {
       throw InvalidArgument(where + ".score " + std::to_string(l.score()) + " is outside [0, 1]");
     }
-    sensors::MaskInfo m;
+    robot::MaskInfo m;
     m.mask_id = l.mask_id();
     const auto it = std::find(class_names.begin(), class_names.end(), l.class_name());
     m.class_id = static_cast<uint16_t>(it - class_names.begin());
@@ -352,15 +352,58 @@ std::string encodeRays(std::span<const Ray> rays) {
   return out;
 }
 
-v1::RobotCommand toWire(const sim::TourStep& s) {
+DecodedFrame decodeFrame(const v1::SensorFrame& f, const FrameFormat& format) {
+  DecodedFrame d;
+  if (!std::isfinite(f.mission_time_s()) || f.mission_time_s() < 0) {
+    throw InvalidArgument("mission_time_s must be finite and >= 0");
+  }
+  d.t_s = f.mission_time_s();
+  if (f.has_body_pose()) (void)fromWire(f.body_pose(), "body_pose");  // validated, not needed to map
+  if (f.has_cloud()) {
+    d.has_cloud = true;
+    d.points_W = decodePoints(f.cloud(), "cloud");
+    if (!f.cloud().has_sensor_pose()) throw InvalidArgument("cloud.sensor_pose is not set (the rays' origin)");
+    d.origin_W = fromWire(f.cloud().sensor_pose(), "cloud.sensor_pose").translation();
+  }
+  if (f.images_size() > 0) {
+    const v1::Image& im = f.images(0);
+    if (!im.camera_model().empty() && im.camera_model() != "equirectangular") {
+      throw InvalidArgument("images[0].camera_model '" + im.camera_model() +
+                            "' is not supported by this server (equirectangular)");
+    }
+    if (static_cast<int>(im.width()) != format.panorama_width ||
+        static_cast<int>(im.height()) != format.panorama_height) {  // before decoding anything
+      throw InvalidArgument("images[0] is declared " + std::to_string(im.width()) + " x " +
+                            std::to_string(im.height()) + "; this session's panoramas are " +
+                            std::to_string(format.panorama_width) + " x " + std::to_string(format.panorama_height));
+    }
+    d.rgb = decodeImage(im, CV_8UC3, "images[0]");
+    d.T_W_C = cameraPose(im, "images[0]");
+    d.has_image = true;
+  }
+  for (int i = 0; i < f.masks_size(); ++i) {
+    const v1::InstanceMask& m = f.masks(i);
+    if (m.image_index() != 0) continue;  // only the first image is mapped
+    if (!d.has_image) throw InvalidArgument("masks[" + std::to_string(i) + "] segments an image the frame lacks");
+    d.instance = decodeMasks(m, format.class_names, &d.masks, "masks[" + std::to_string(i) + "]");
+    if (d.instance.cols != d.rgb.cols || d.instance.rows != d.rgb.rows) {
+      throw InvalidArgument("masks[" + std::to_string(i) + "].ids is not the size of images[0]");
+    }
+    d.has_masks = true;
+  }
+  if (!d.has_cloud && !d.has_image) throw InvalidArgument("the frame has neither a cloud nor an image");
+  return d;
+}
+
+v1::RobotCommand toWire(const robot::Command& s) {
   v1::RobotCommand c;
   switch (s.kind) {
-    case sim::TourStep::Kind::kMove: c.set_kind(v1::RobotCommand::MOVE); break;
-    case sim::TourStep::Kind::kMoveBack: c.set_kind(v1::RobotCommand::MOVE_BACK); break;
-    case sim::TourStep::Kind::kTurn: c.set_kind(v1::RobotCommand::TURN); break;
-    case sim::TourStep::Kind::kObserve: c.set_kind(v1::RobotCommand::OBSERVE); break;
-    case sim::TourStep::Kind::kCapture: c.set_kind(v1::RobotCommand::CAPTURE); break;
-    case sim::TourStep::Kind::kWait: c.set_kind(v1::RobotCommand::WAIT); break;
+    case robot::Command::Kind::kMove: c.set_kind(v1::RobotCommand::MOVE); break;
+    case robot::Command::Kind::kMoveBack: c.set_kind(v1::RobotCommand::MOVE_BACK); break;
+    case robot::Command::Kind::kTurn: c.set_kind(v1::RobotCommand::TURN); break;
+    case robot::Command::Kind::kObserve: c.set_kind(v1::RobotCommand::OBSERVE); break;
+    case robot::Command::Kind::kCapture: c.set_kind(v1::RobotCommand::CAPTURE); break;
+    case robot::Command::Kind::kWait: c.set_kind(v1::RobotCommand::WAIT); break;
   }
   c.set_x(s.x_m);
   c.set_y(s.y_m);
@@ -371,15 +414,15 @@ v1::RobotCommand toWire(const sim::TourStep& s) {
   return c;
 }
 
-sim::TourStep fromWire(const v1::RobotCommand& c) {
-  sim::TourStep s;
+robot::Command fromWire(const v1::RobotCommand& c) {
+  robot::Command s;
   switch (c.kind()) {
-    case v1::RobotCommand::MOVE: s.kind = sim::TourStep::Kind::kMove; break;
-    case v1::RobotCommand::MOVE_BACK: s.kind = sim::TourStep::Kind::kMoveBack; break;
-    case v1::RobotCommand::TURN: s.kind = sim::TourStep::Kind::kTurn; break;
-    case v1::RobotCommand::OBSERVE: s.kind = sim::TourStep::Kind::kObserve; break;
-    case v1::RobotCommand::CAPTURE: s.kind = sim::TourStep::Kind::kCapture; break;
-    case v1::RobotCommand::WAIT: s.kind = sim::TourStep::Kind::kWait; break;
+    case v1::RobotCommand::MOVE: s.kind = robot::Command::Kind::kMove; break;
+    case v1::RobotCommand::MOVE_BACK: s.kind = robot::Command::Kind::kMoveBack; break;
+    case v1::RobotCommand::TURN: s.kind = robot::Command::Kind::kTurn; break;
+    case v1::RobotCommand::OBSERVE: s.kind = robot::Command::Kind::kObserve; break;
+    case v1::RobotCommand::CAPTURE: s.kind = robot::Command::Kind::kCapture; break;
+    case v1::RobotCommand::WAIT: s.kind = robot::Command::Kind::kWait; break;
     default: throw InvalidArgument("RobotCommand.kind " + std::to_string(c.kind()) + " is not a step");
   }
   for (double v : {c.x(), c.y(), c.yaw(), c.pitch(), c.roll(), c.hold_s()}) requireFinite(v, "RobotCommand");

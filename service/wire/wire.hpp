@@ -10,9 +10,9 @@
 #include <opencv2/core/mat.hpp>
 
 #include "pose/core/types.hpp"
-#include "pose/sensors/fusion.hpp"
-#include "pose/sim/spot.hpp"
-#include "pose/sim/tour.hpp"
+#include "pose/robot/body_state.hpp"
+#include "pose/robot/command.hpp"
+#include "pose/robot/detection_mask.hpp"
 #include "pose/v1/pose.pb.h"
 
 namespace pose::wire {
@@ -29,8 +29,9 @@ Isometry3d fromWire(const v1::Pose& p, const std::string& field);
 AlignedBox3d boxFromWire(const v1::Box& b, const std::string& field);
 v1::Box toWire(const AlignedBox3d& b);
 
-v1::BodyState toWire(const sim::SpotState& s);
-sim::SpotState fromWire(const v1::BodyState& s, const std::string& field);
+v1::BodyState toWire(const robot::BodyState& s);
+/// Throws for a non-finite value, naming `field`.x etc.
+robot::BodyState fromWire(const v1::BodyState& s, const std::string& field);
 
 // --- point clouds -----------------------------------------------------------------------
 /// Packs points as FLOAT32 x, y, z records (12 bytes each), world frame.
@@ -55,13 +56,13 @@ Isometry3d cameraPose(const v1::Image& image, const std::string& field);
 
 /// An instance image (CV_32SC1 ids, each <= 65535) and its masks as a 16-bit PNG and labels;
 /// class names from `class_names` (an id outside it is sent as "").
-void encodeMasks(const cv::Mat& instance, const std::vector<sensors::MaskInfo>& masks,
+void encodeMasks(const cv::Mat& instance, const std::vector<robot::MaskInfo>& masks,
                  const std::vector<std::string>& class_names, v1::InstanceMask* out);
 /// The instance image as CV_32SC1 and the masks with class ids looked up in `class_names`
 /// (an unknown name gets class id class_names.size(), which fusion counts as unknown).
 /// Throws for a bad PNG, a score outside [0, 1], a mask id outside [1, 65535] or repeated.
 cv::Mat decodeMasks(const v1::InstanceMask& mask, const std::vector<std::string>& class_names,
-                    std::vector<sensors::MaskInfo>* masks, const std::string& field);
+                    std::vector<robot::MaskInfo>* masks, const std::string& field);
 
 // --- rays -------------------------------------------------------------------------------
 struct Ray {
@@ -74,9 +75,36 @@ void decodeRays(const std::string& bytes, const std::string& field, std::vector<
                 std::vector<Vector3d>* directions);
 std::string encodeRays(std::span<const Ray> rays);
 
+// --- sensor frames ----------------------------------------------------------------------
+/// What a session expects of the frames it is sent.
+struct FrameFormat {
+  int panorama_width = 1024, panorama_height = 512;  ///< equirectangular images
+  std::vector<std::string> class_names;              ///< the detector's classes (masks name them)
+};
+
+/// A sensor frame decoded and validated, ready to map.
+struct DecodedFrame {
+  double t_s = 0.0;                   ///< the robot's mission clock
+  bool has_cloud = false;
+  Vector3d origin_W = Vector3d::Zero();  ///< the rays' origin (cloud.sensor_pose)
+  std::vector<Vector3f> points_W;     ///< returns in the world frame
+  bool has_image = false;
+  cv::Mat rgb;                        ///< CV_8UC3 (images[0])
+  Isometry3d T_W_C = Isometry3d::Identity();
+  bool has_masks = false;
+  cv::Mat instance;                   ///< CV_32SC1 mask ids over the image
+  std::vector<robot::MaskInfo> masks;
+};
+
+/// Decodes a frame: mission time, body pose (validated), the cloud and its sensor pose, the
+/// first image (its declared size checked against `format` before decoding) and its
+/// masks. Throws InvalidArgument naming the field; a frame with neither cloud nor image is
+/// refused.
+DecodedFrame decodeFrame(const v1::SensorFrame& frame, const FrameFormat& format);
+
 // --- commands ---------------------------------------------------------------------------
-v1::RobotCommand toWire(const sim::TourStep& step);
+v1::RobotCommand toWire(const robot::Command& step);
 /// Throws for an unknown kind or non-finite values. DONE is not a step (check kind first).
-sim::TourStep fromWire(const v1::RobotCommand& command);
+robot::Command fromWire(const v1::RobotCommand& command);
 
 }  // namespace pose::wire

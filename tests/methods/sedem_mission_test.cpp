@@ -30,7 +30,7 @@ SedemRun runSedem(const sim::SimWorld& world, uint64_t seed = 1, double time_lim
 }
 
 SedemRun runMethod(const std::string& method, const sim::SimWorld& world, uint64_t seed, double time_limit_s) {
-  const sim::SpotParams spot = sim::SpotParams::forProfile(world.spec.profile);
+  const sim::SpotParams spot = methods::builtinProfile(world.spec.profile).spot;
   sim::GroundTruthOptions gt;
   gt.ray_range_m = world.spec.profile == "real" ? 3.5 : 8.0;
   const sim::GroundTruth truth = sim::buildGroundTruth(world, spot, gt);
@@ -54,10 +54,10 @@ TEST(SedemMission, OneTargetHallIsExploredAndEverySectorVisited) {
   const sim::SimWorld world = oneTargetWorld();
   const SedemRun run = runSedem(world);
   const MissionResult& r = run.result;
-  EXPECT_EQ(r.method, "sedem");
-  EXPECT_GE(r.c_s, 0.90);
-  EXPECT_LT(r.t_end_s, 1200.0);
-  EXPECT_EQ(r.n_post, 0);  // planar: level captures only
+  EXPECT_EQ(r.metrics.method, "sedem");
+  EXPECT_GE(r.metrics.c_s, 0.90);
+  EXPECT_LT(r.metrics.t_end_s, 1200.0);
+  EXPECT_EQ(r.metrics.n_post, 0);  // planar: level captures only
   // Every sector that still had a candidate at the last plan was visited.
   const planning::Executor& ex = run.tour->executor();
   EXPECT_GE(ex.visitedSemanticViewpoints(), 4u);
@@ -65,8 +65,8 @@ TEST(SedemMission, OneTargetHallIsExploredAndEverySectorVisited) {
     EXPECT_TRUE(ex.planner().sectors().retired(c.object_id, c.sector))
         << "object " << c.object_id << " sector " << c.sector;
   }
-  ASSERT_FALSE(r.planner_cycle_ms.empty());
-  EXPECT_FALSE(r.events.empty());
+  ASSERT_FALSE(r.compute.planner_cycle_ms.empty());
+  EXPECT_FALSE(r.outputs.events.empty());
 }
 
 TEST(SedemMission, SameSeedSameMission) {
@@ -89,11 +89,11 @@ TEST(SedemMission, SameSeedSameMission) {
 TEST(SedemMission, StartInsideAnObstacleEndsStuckWithAReason) {
   const sim::SimWorld world = oneTargetWorld("{x: 6, y: 6}");  // inside the machine's base
   const SedemRun run = runSedem(world, 1, 300.0);
-  EXPECT_EQ(run.result.end_reason, "stuck");
-  EXPECT_FALSE(run.result.finished);
-  ASSERT_FALSE(run.result.events.empty());
-  EXPECT_NE(run.result.events.back().second.find("stuck"), std::string::npos) << run.result.events.back().second;
-  EXPECT_GT(run.result.collisions, 0u);
+  EXPECT_EQ(run.result.metrics.end_reason, "stuck");
+  EXPECT_FALSE(run.result.metrics.finished);
+  ASSERT_FALSE(run.result.outputs.events.empty());
+  EXPECT_NE(run.result.outputs.events.back().second.find("stuck"), std::string::npos) << run.result.outputs.events.back().second;
+  EXPECT_GT(run.result.metrics.collisions, 0u);
 }
 
 TEST(SedemMission, NoReachableFrontierEndsTheMission) {
@@ -108,10 +108,10 @@ TEST(SedemMission, NoReachableFrontierEndsTheMission) {
       "  - {name: w, id: 4, class: wall, box: [0.2, 3.0, 1.2], pose: {x: 8.4, y: 10}}\n",
       "pen.yaml", "."));
   const SedemRun run = runSedem(world, 1, 300.0);
-  EXPECT_EQ(run.result.end_reason, "exploration_complete");
-  EXPECT_LT(run.result.t_end_s, 300.0);
-  EXPECT_FALSE(run.result.finished);
-  EXPECT_LT(run.result.c_s, 0.9);
+  EXPECT_EQ(run.result.metrics.end_reason, "exploration_complete");
+  EXPECT_LT(run.result.metrics.t_end_s, 300.0);
+  EXPECT_FALSE(run.result.metrics.finished);
+  EXPECT_LT(run.result.metrics.c_s, 0.9);
 }
 
 TEST(PostureMethods, TiltedObservationsCoverMoreOfATallTarget) {
@@ -120,10 +120,10 @@ TEST(PostureMethods, TiltedObservationsCoverMoreOfATallTarget) {
   const SedemRun level = runSedem(world);
   for (const std::string method : {"pose-wo-vp", "sedem-5dof", "pose-wo-aa"}) {
     const SedemRun tilted = runMethod(method, world);
-    EXPECT_EQ(tilted.result.method, method);
-    EXPECT_GT(tilted.result.n_post, 0) << method;
-    EXPECT_EQ(tilted.result.postures.size(), tilted.tour->executor().postures()) << method;  // every one executed
-    EXPECT_GT(tilted.result.c_o, level.result.c_o + 0.03) << method;
+    EXPECT_EQ(tilted.result.metrics.method, method);
+    EXPECT_GT(tilted.result.metrics.n_post, 0) << method;
+    EXPECT_EQ(tilted.result.outputs.postures.size(), tilted.tour->executor().postures()) << method;  // every one executed
+    EXPECT_GT(tilted.result.metrics.c_o, level.result.metrics.c_o + 0.03) << method;
   }
 }
 
@@ -144,10 +144,10 @@ TEST(SedemMission, FactoryAFinishesWithSceneCoverage) {
   const sim::SimWorld world = sim::buildWorld(sim::loadBuiltinScene("factory_a"));
   const SedemRun run = runSedem(world, 1);
   const MissionResult& r = run.result;
-  EXPECT_TRUE(r.finished) << r.end_reason;
-  EXPECT_GE(r.c_s, 0.90);
-  EXPECT_LT(r.t_eff_s, 1200.0);
-  EXPECT_GT(r.c_o, 0.5);
+  EXPECT_TRUE(r.metrics.finished) << r.metrics.end_reason;
+  EXPECT_GE(r.metrics.c_s, 0.90);
+  EXPECT_LT(r.metrics.t_eff_s, 1200.0);
+  EXPECT_GT(r.metrics.c_o, 0.5);
   // Every target's reachable sectors were visited: its object model (the largest one of its
   // class near its centroid) has a retired sector for each sector it had a candidate in, and
   // no sector with a candidate was left open at the last plan.
@@ -156,11 +156,11 @@ TEST(SedemMission, FactoryAFinishesWithSceneCoverage) {
     EXPECT_TRUE(ex.planner().sectors().retired(c.object_id, c.sector)) << "object " << c.object_id << " sector "
                                                                        << c.sector;
   }
-  ASSERT_NE(r.objects, nullptr);
+  ASSERT_NE(r.outputs.objects, nullptr);
   ASSERT_EQ(run.target_centroids.size(), 5u);
   for (const Vector3d& t : run.target_centroids) {
     const semantic::ObjectModel* best = nullptr;
-    for (const auto& o : r.objects->objects()) {
+    for (const auto& o : r.outputs.objects->objects()) {
       if ((o->centroid() - t).head<2>().norm() > 1.5) continue;
       if (!best || o->voxelCount() > best->voxelCount()) best = o.get();
     }

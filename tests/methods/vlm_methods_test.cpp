@@ -33,7 +33,7 @@ struct MethodRun {
 
 MethodRun runWith(const std::string& method, const sim::SimWorld& world, const RunSettings& settings, uint64_t seed = 1,
             double time_limit_s = 1200.0) {
-  const sim::SpotParams spot = sim::SpotParams::forProfile(world.spec.profile);
+  const sim::SpotParams spot = methods::builtinProfile(world.spec.profile).spot;
   const sim::GroundTruth truth = sim::buildGroundTruth(world, spot, {});
   sim::MissionOptions o;
   o.seed = seed;
@@ -61,15 +61,15 @@ TEST(PoseMethod, OfflineVerdictsPruneVisitsAndEveryCallIsSaved) {
   const MethodRun pose = runWith("pose", world, settings);
   const MethodRun no_pruning = runWith("pose-wo-vp", world, {});
   const sim::MissionResult& r = pose.result;
-  EXPECT_TRUE(r.finished) << r.end_reason;
-  EXPECT_GE(r.c_s, 0.90);
-  ASSERT_TRUE(r.vlm);
-  EXPECT_FALSE(r.vlm->provider_is_model);
-  EXPECT_NE(r.vlm->provider.find("not a model"), std::string::npos);
-  EXPECT_GE(r.vlm->consults, 1u);
-  EXPECT_EQ(r.vlm->failures, 0u);
-  EXPECT_GT(r.tokens_k, 0.0);
-  EXPECT_TRUE(r.vlm->tokens_estimated);
+  EXPECT_TRUE(r.metrics.finished) << r.metrics.end_reason;
+  EXPECT_GE(r.metrics.c_s, 0.90);
+  ASSERT_TRUE(r.metrics.vlm);
+  EXPECT_FALSE(r.metrics.vlm->provider_is_model);
+  EXPECT_NE(r.metrics.vlm->provider.find("not a model"), std::string::npos);
+  EXPECT_GE(r.metrics.vlm->consults, 1u);
+  EXPECT_EQ(r.metrics.vlm->failures, 0u);
+  EXPECT_GT(r.metrics.tokens_k, 0.0);
+  EXPECT_TRUE(r.metrics.vlm->tokens_estimated);
   EXPECT_LT(pose.tour->executor().visitedSemanticViewpoints(), no_pruning.tour->executor().visitedSemanticViewpoints());
   const nlohmann::json m = nlohmann::json::parse(pose.metrics);
   EXPECT_NE(m["vlm"]["note"].get<std::string>().find("offline rule-based provider, not a model"), std::string::npos);
@@ -111,8 +111,8 @@ TEST(PoseMethod, OfflineVerdictsPruneVisitsAndEveryCallIsSaved) {
   }
   EXPECT_TRUE(saw_consult);
   // Every answered call is saved; a session may have one call still out when the run ends.
-  EXPECT_LE(calls, r.vlm->consults + r.vlm->heartbeats);
-  EXPECT_GE(calls + r.vlm->sessions, r.vlm->consults + r.vlm->heartbeats);
+  EXPECT_LE(calls, r.metrics.vlm->consults + r.metrics.vlm->heartbeats);
+  EXPECT_GE(calls + r.metrics.vlm->sessions, r.metrics.vlm->consults + r.metrics.vlm->heartbeats);
 }
 
 TEST(PoseMethod, SameSeedSameMission) {
@@ -124,14 +124,14 @@ TEST(VlmAtArrival, AsksOnEveryArrivalAndWaitsForTheReply) {
   const sim::SimWorld world = oneTargetWorld();
   const MethodRun run = runWith("vlm-at-arrival", world, {});
   const sim::MissionResult& r = run.result;
-  EXPECT_GE(r.c_s, 0.90);
-  ASSERT_TRUE(r.vlm);
-  EXPECT_EQ(r.vlm->arrivals, run.tour->executor().visitedSemanticViewpoints());
-  EXPECT_GT(r.vlm->arrivals, 0u);
-  EXPECT_GT(r.tokens_k, 0.0);
-  EXPECT_GT(r.n_post, 0);  // the offline rules pick the posture of highest gain
+  EXPECT_GE(r.metrics.c_s, 0.90);
+  ASSERT_TRUE(r.metrics.vlm);
+  EXPECT_EQ(r.metrics.vlm->arrivals, run.tour->executor().visitedSemanticViewpoints());
+  EXPECT_GT(r.metrics.vlm->arrivals, 0u);
+  EXPECT_GT(r.metrics.tokens_k, 0.0);
+  EXPECT_GT(r.metrics.n_post, 0);  // the offline rules pick the posture of highest gain
   bool waited = false;
-  for (const auto& e : r.events) waited |= e.second.find("arrival advice") != std::string::npos;
+  for (const auto& e : r.outputs.events) waited |= e.second.find("arrival advice") != std::string::npos;
   EXPECT_TRUE(waited);
 }
 
@@ -143,9 +143,9 @@ TEST(PoseMethod, KeepsExploringWhenTheEndpointFails) {
   settings.provider.kind = "openai";
   settings.provider.http.base_url = server.baseUrl();
   const MethodRun run = runWith("pose", world, settings);
-  EXPECT_GE(run.result.c_s, 0.90);  // fallback: the geometric default, every sector
-  ASSERT_TRUE(run.result.vlm);
-  EXPECT_GT(run.result.vlm->failures, 0u);
+  EXPECT_GE(run.result.metrics.c_s, 0.90);  // fallback: the geometric default, every sector
+  ASSERT_TRUE(run.result.metrics.vlm);
+  EXPECT_GT(run.result.metrics.vlm->failures, 0u);
   EXPECT_GT(server.requests(), 0);
   const MethodRun geometric = runWith("pose-wo-vp", world, {});
   EXPECT_EQ(run.tour->executor().visitedSemanticViewpoints(), geometric.tour->executor().visitedSemanticViewpoints());
@@ -163,10 +163,10 @@ TEST(PoseMethod, ModelVerdictsThroughTheEndpointAreFollowed) {
   settings.provider.kind = "openai";
   settings.provider.http.base_url = server.baseUrl();
   const MethodRun run = runWith("pose", world, settings, 1, 300.0);
-  ASSERT_TRUE(run.result.vlm);
-  EXPECT_TRUE(run.result.vlm->provider_is_model);
-  EXPECT_FALSE(run.result.vlm->tokens_estimated);  // the server reported usage
-  EXPECT_EQ(run.result.vlm->failures, 0u);
+  ASSERT_TRUE(run.result.metrics.vlm);
+  EXPECT_TRUE(run.result.metrics.vlm->provider_is_model);
+  EXPECT_FALSE(run.result.metrics.vlm->tokens_estimated);  // the server reported usage
+  EXPECT_EQ(run.result.metrics.vlm->failures, 0u);
   EXPECT_LE(run.tour->executor().visitedSemanticViewpoints(), 1u);  // before the first reply at most
 }
 

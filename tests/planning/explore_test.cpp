@@ -250,12 +250,12 @@ TEST(Executor, RepeatedBlocksEndAsStuckNotAHang) {
   in.position_W = {3, 3};
   const std::vector<uint64_t> all = allBlocks(m);
   int calls = 0;
-  std::optional<RobotCommand> cmd;
+  std::optional<robot::Command> cmd;
   do {
     in.t_s = calls;
     in.touched_blocks = calls == 1 ? std::span<const uint64_t>(all) : std::span<const uint64_t>();
     cmd = ex.next(in);
-    in.blocked = cmd && cmd->kind != RobotCommand::Kind::kCapture;
+    in.blocked = cmd && cmd->kind != robot::Command::Kind::kCapture;
     ++calls;
   } while (cmd && calls < 200);
   EXPECT_FALSE(cmd.has_value());
@@ -277,16 +277,16 @@ TEST(Executor, ReplansWhenALegBecomesBlocked) {
   const std::vector<uint64_t> all = allBlocks(m);
   ASSERT_TRUE(ex.next(in));  // initial observation
   in.touched_blocks = all;
-  const std::optional<RobotCommand> first = ex.next(in);
+  const std::optional<robot::Command> first = ex.next(in);
   ASSERT_TRUE(first.has_value());
-  EXPECT_EQ(first->kind, RobotCommand::Kind::kMove);
+  EXPECT_EQ(first->kind, robot::Command::Kind::kMove);
   EXPECT_LE(std::hypot(first->x_m - 1, first->y_m - 2), 1.5 + 1e-9);
   const size_t cycles = ex.cycleTimesMs().size();
   // An obstacle appears right on the leg; the next call must re-plan and steer around it.
   const Vector2d mid = (Vector2d(1, 2) + Vector2d(first->x_m, first->y_m)) / 2;
   fill(&m, AlignedBox3d(Vector3d(mid.x() - 0.1, mid.y() - 0.1, 0), Vector3d(mid.x() + 0.1, mid.y() + 0.1, 1)), true);
   in.t_s = 0.5;
-  const std::optional<RobotCommand> second = ex.next(in);
+  const std::optional<robot::Command> second = ex.next(in);
   ASSERT_TRUE(second.has_value());
   EXPECT_GT(ex.cycleTimesMs().size(), cycles);
   EXPECT_TRUE(ex.planner().grid().segmentClear(Vector2d(1, 2) + (Vector2d(second->x_m, second->y_m) - Vector2d(1, 2)).normalized() * 0.3,

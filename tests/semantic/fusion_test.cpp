@@ -35,7 +35,7 @@ TEST(Fusion, LidarDepthImageOfAPlaneIsThePlane) {
   const Panorama pano(720, 360);
   const Isometry3d T_W_C = isometryFromYawPitchRoll({0.1, 0, 1.1}, 0, 0, 0);  // offset mount
   const cv::Mat no_masks(360, 720, CV_32SC1, cv::Scalar(0));
-  const FusionResult r = fuseScan(scan, pano, no_masks, T_W_C, {}, {.detection_range_m = 100});
+  const FusionResult r = fuseScan(scan.points_W, pano, no_masks, T_W_C, {}, {.detection_range_m = 100});
   int checked = 0;
   for (int v = 0; v < 360; ++v) {
     for (int u = 0; u < 720; ++u) {
@@ -67,7 +67,7 @@ TEST(Fusion, MaskSelectsTheObjectsPointsAndRejectsEdgeBleeding) {
   cv::dilate(crate, dilated, cv::Mat::ones(5, 5, CV_8U));
   cv::Mat instance = f.instance.clone();
   instance.setTo(7, dilated);
-  const FusionResult r = fuseScan(scan, pano, instance, T_W_C, {{7, 2, 0.9f}}, {});
+  const FusionResult r = fuseScan(scan.points_W, pano, instance, T_W_C, {{7, 2, 0.9f}}, {});
   ASSERT_EQ(r.detections.size(), 1u);
   const Detection& d = r.detections[0];
   EXPECT_EQ(d.class_id, 2);
@@ -93,18 +93,18 @@ TEST(Fusion, BadInputIsRejectedOrCountedNeverACrash) {
   const Isometry3d T_W_C = isometryFromYawPitchRoll({0, 0, 1.0}, 0, 0, 0);
   const CameraFrame f = pano.render(scene, T_W_C);
   // Wrong image size or type: the frame is refused whole.
-  EXPECT_THROW(fuseScan(scan, pano, cv::Mat(100, 100, CV_32SC1, cv::Scalar(0)), T_W_C, {}, {}), InvalidArgument);
-  EXPECT_THROW(fuseScan(scan, pano, cv::Mat(128, 256, CV_8UC1, cv::Scalar(0)), T_W_C, {}, {}), InvalidArgument);
+  EXPECT_THROW(fuseScan(scan.points_W, pano, cv::Mat(100, 100, CV_32SC1, cv::Scalar(0)), T_W_C, {}, {}), InvalidArgument);
+  EXPECT_THROW(fuseScan(scan.points_W, pano, cv::Mat(128, 256, CV_8UC1, cv::Scalar(0)), T_W_C, {}, {}), InvalidArgument);
   // Unknown class and an empty mask are counted and skipped.
   const FusionResult r =
-      fuseScan(scan, pano, f.instance, T_W_C, {{7, 9, 1.0f}, {55, 1, 1.0f}}, {.num_classes = 4});
+      fuseScan(scan.points_W, pano, f.instance, T_W_C, {{7, 9, 1.0f}, {55, 1, 1.0f}}, {.num_classes = 4});
   EXPECT_EQ(r.stats.masks_unknown_class, 1u);
   EXPECT_EQ(r.stats.masks_empty, 1u);
   EXPECT_TRUE(r.detections.empty());
   // A fisheye sees only its front half: points behind it are counted as not imaged.
   const MeiCamera fisheye{MeiIntrinsics{}};
   const CameraFrame ff = fisheye.render(scene, T_W_C * frontFisheyeFromCamera());
-  const FusionResult rf = fuseScan(scan, fisheye, ff.instance, T_W_C * frontFisheyeFromCamera(), {{7, 2, 1.0f}},
+  const FusionResult rf = fuseScan(scan.points_W, fisheye, ff.instance, T_W_C * frontFisheyeFromCamera(), {{7, 2, 1.0f}},
                                    {.detection_range_m = 50});
   EXPECT_GT(rf.stats.not_imaged, scan.points_W.size() / 5);
   ASSERT_EQ(rf.detections.size(), 1u);

@@ -21,7 +21,7 @@ void observe(const raycast::MeshScene& scene, ObjectMap* objects, double x, doub
   const Isometry3d T_W_C = isometryFromYawPitchRoll({x, y, 0.8}, yaw, 0, 0);
   const sensors::CameraFrame f = pano.render(scene, T_W_C);
   const auto masks = sensors::masksFromInstanceImage(f.instance, [](int32_t) { return uint16_t{1}; });
-  const sensors::FusionResult fused = sensors::fuseScan(scan, pano, f.instance, T_W_C, masks, {});
+  const sensors::FusionResult fused = sensors::fuseScan(scan.points_W, pano, f.instance, T_W_C, masks, {});
   objects->integrate(fused.detections, f.rgb, T_W_C, t_s);
 }
 

@@ -30,7 +30,7 @@ std::string metricsWithoutCompute(const sim::MissionResult& r, const sim::Ground
 
 TEST(MissionThroughServer, SameMetricsAsInProcessForTheSameSeed) {
   const sim::SimWorld world = oneTargetWorld();
-  const sim::SpotParams spot = sim::SpotParams::forProfile(world.spec.profile);
+  const sim::SpotParams spot = methods::builtinProfile(world.spec.profile).spot;
   const sim::GroundTruth truth = sim::buildGroundTruth(world, spot, {});
   sim::MissionOptions o;
   o.seed = 2;
@@ -54,15 +54,15 @@ TEST(MissionThroughServer, SameMetricsAsInProcessForTheSameSeed) {
   const sim::MissionResult through = sim::runMission(world, truth, spot, remote, o, hooks);
   const v1::StreamSummary summary = rpc.finishStream();
   EXPECT_EQ(summary.frames_rejected(), 0u);
-  EXPECT_EQ(summary.frames_accepted(), through.scans);
+  EXPECT_EQ(summary.frames_accepted(), through.compute.scans);
 
-  EXPECT_GT(in_process.n_post, 0);  // the run exercises postures and the VLM sessions
-  ASSERT_TRUE(in_process.vlm.has_value());
-  EXPECT_GT(in_process.vlm->consults, 0u);
+  EXPECT_GT(in_process.metrics.n_post, 0);  // the run exercises postures and the VLM sessions
+  ASSERT_TRUE(in_process.metrics.vlm.has_value());
+  EXPECT_GT(in_process.metrics.vlm->consults, 0u);
   EXPECT_EQ(metricsWithoutCompute(through, truth), metricsWithoutCompute(in_process, truth));
   // The server's map is the robot's evaluator map, voxel for voxel.
   const v1::MapExport exported = rpc.exportMap(true, false, true);
-  EXPECT_EQ(exported.snapshot(), map::encodeSnapshot(*through.map));
+  EXPECT_EQ(exported.snapshot(), map::encodeSnapshot(*through.outputs.map));
 
   // ReportArrival for the target the server modelled, from where the robot stopped: the
   // posture of eq. (4), aim-aligned for pose.
@@ -78,7 +78,7 @@ TEST(MissionThroughServer, SameMetricsAsInProcessForTheSameSeed) {
   ASSERT_GT(most, 0u) << exported.objects_json().substr(0, 400);
   v1::ArrivalReport arrival;
   arrival.set_object_id(target);
-  *arrival.mutable_body_pose() = wire::toWire(through.path.back().bodyPose(spot));
+  *arrival.mutable_body_pose() = wire::toWire(sim::bodyPose(through.outputs.path.back(), spot));
   const v1::PostureCommand posture = rpc.reportArrival(arrival);
   EXPECT_GT(posture.hold_s(), 0.0);
   EXPECT_FALSE(posture.reason().empty());

@@ -8,6 +8,7 @@
 #include "pose/core/error.hpp"
 #include "pose/sim/mission.hpp"
 #include "pose/sim/mission_output.hpp"
+#include "pose/methods/profile.hpp"
 
 #include "common/sim_worlds.hpp"
 namespace pose::sim {
@@ -20,7 +21,7 @@ constexpr double kTimeToleranceS = 1e-9;
 TEST(SpotKinematics, StraightLegTakesLengthOverSpeed) {
   const SpotParams p;
   const SpotKinematics kin(p);
-  const SpotState start{1.0, 2.0, 0.0, 0.0, 0.0};
+  const robot::BodyState start{1.0, 2.0, 0.0, 0.0, 0.0};
   const std::vector<MotionSegment> segs = kin.driveTo(start, 7.0, 2.0);  // already facing +x
   ASSERT_EQ(segs.size(), 1u);
   EXPECT_NEAR(segs[0].duration_s, 6.0 / p.speed_mps, kTimeToleranceS);
@@ -28,7 +29,7 @@ TEST(SpotKinematics, StraightLegTakesLengthOverSpeed) {
 }
 
 TEST(SpotKinematics, InPlaceTurnTakesAngleOverTurnRate) {
-  const SpotParams p = SpotParams::forProfile("real");
+  const SpotParams p = methods::builtinProfile("real").spot;
   const SpotKinematics kin(p);
   const std::vector<MotionSegment> segs = kin.turnTo({0, 0, 0.3, 0, 0}, 0.3 + 2.0);
   ASSERT_EQ(segs.size(), 1u);
@@ -76,13 +77,13 @@ TEST(Metrics, EffectiveTerminalAndAucOnHandComputedSeries) {
 
 /// Eight viewpoints on a circle of radius 3 m around (6, 6), facing the centre, each with a
 /// posture observation.
-std::vector<TourStep> circleTour(double pitch_rad) {
-  std::vector<TourStep> steps;
+std::vector<robot::Command> circleTour(double pitch_rad) {
+  std::vector<robot::Command> steps;
   for (int k = 0; k < 8; ++k) {
     const double a = kPi + 2 * kPi * k / 8;
-    steps.push_back({TourStep::Kind::kMove, 6 + 3 * std::cos(a), 6 + 3 * std::sin(a)});
-    steps.push_back({TourStep::Kind::kTurn, 0, 0, a + kPi});
-    steps.push_back({TourStep::Kind::kObserve, 0, 0, 0, pitch_rad, 0.0, 1.0});
+    steps.push_back({robot::Command::Kind::kMove, 6 + 3 * std::cos(a), 6 + 3 * std::sin(a)});
+    steps.push_back({robot::Command::Kind::kTurn, 0, 0, a + kPi});
+    steps.push_back({robot::Command::Kind::kObserve, 0, 0, 0, pitch_rad, 0.0, 1.0});
   }
   return steps;
 }
@@ -92,14 +93,14 @@ TEST(Mission, CoverageRisesMonotonicallyAndMatchesAnIndependentRecount) {
   const SpotParams spot;
   const GroundTruth truth = buildGroundTruth(world, spot, {});
   ASSERT_EQ(truth.targets.size(), 1u);
-  std::vector<TourStep> steps = circleTour(0.0);  // level circle ...
-  for (const TourStep& s : circleTour(-30 * kDegToRad)) steps.push_back(s);  // ... then pitched up
+  std::vector<robot::Command> steps = circleTour(0.0);  // level circle ...
+  for (const robot::Command& s : circleTour(-30 * kDegToRad)) steps.push_back(s);  // ... then pitched up
   // Independent reference: after every scan, test every surface voxel against the whole map
   // (no touched-block bookkeeping): seen if it, or a neighbour along one of its normal axes,
   // is occupied; once seen, it stays seen (S_o(t) accumulates).
   const std::vector<SurfaceVoxel>& surface = truth.targets[0].voxels;
   std::vector<uint8_t> seen(surface.size(), 0);
-  auto recount = [&](const map::OccupancyMap& m, const SpotState&) {
+  auto recount = [&](const map::OccupancyMap& m, const robot::BodyState&) {
     for (size_t i = 0; i < surface.size(); ++i) {
       bool hit = m.state(surface[i].key) == map::VoxelState::kOccupied;
       for (int axis = 0; axis < 3; ++axis) {
@@ -117,23 +118,23 @@ TEST(Mission, CoverageRisesMonotonicallyAndMatchesAnIndependentRecount) {
   MissionOptions occupancy_mode;  // C_o from the occupancy map (no semantic mapping)
   occupancy_mode.semantic_mapping = false;
   const MissionResult r = runMission(world, truth, spot, tour, occupancy_mode, {.on_scan = recount});
-  ASSERT_GT(r.timeseries.size(), 10u);
-  for (size_t k = 1; k < r.timeseries.size(); ++k) {
-    EXPECT_GE(r.timeseries[k].c_o, r.timeseries[k - 1].c_o);
-    EXPECT_GE(r.timeseries[k].c_s, r.timeseries[k - 1].c_s);
+  ASSERT_GT(r.metrics.timeseries.size(), 10u);
+  for (size_t k = 1; k < r.metrics.timeseries.size(); ++k) {
+    EXPECT_GE(r.metrics.timeseries[k].c_o, r.metrics.timeseries[k - 1].c_o);
+    EXPECT_GE(r.metrics.timeseries[k].c_s, r.metrics.timeseries[k - 1].c_s);
   }
   const double reference =
       static_cast<double>(std::count(seen.begin(), seen.end(), 1)) / static_cast<double>(surface.size());
-  EXPECT_NEAR(r.target_coverage[0], reference, 1e-12);
-  EXPECT_NEAR(r.timeseries.back().c_o, reference, 1e-12);
-  EXPECT_EQ(r.n_post, 16);
-  EXPECT_EQ(r.end_reason, "tour_end");
+  EXPECT_NEAR(r.metrics.target_coverage[0], reference, 1e-12);
+  EXPECT_NEAR(r.metrics.timeseries.back().c_o, reference, 1e-12);
+  EXPECT_EQ(r.metrics.n_post, 16);
+  EXPECT_EQ(r.metrics.end_reason, "tour_end");
 
   // The pitched circle sees the column top that the level circle could not.
   size_t level_end = 0;
-  for (size_t k = 0; k < r.timeseries.size(); ++k)
-    if (r.timeseries[k].n_post <= 8) level_end = k;
-  EXPECT_GT(r.timeseries.back().c_o, r.timeseries[level_end].c_o + 0.02);
+  for (size_t k = 0; k < r.metrics.timeseries.size(); ++k)
+    if (r.metrics.timeseries[k].n_post <= 8) level_end = k;
+  EXPECT_GT(r.metrics.timeseries.back().c_o, r.metrics.timeseries[level_end].c_o + 0.02);
 }
 
 TEST(Mission, SameSeedGivesIdenticalMetricsApartFromComputeFigures) {
@@ -157,7 +158,7 @@ TEST(Mission, ATourThroughAnObstacleIsRefusedNamingTheStep) {
   const SimWorld world = oneTargetWorld();
   const SpotParams spot;
   const GroundTruth truth = buildGroundTruth(world, spot, {});
-  ScriptedTour tour({{TourStep::Kind::kMove, 3, 6}, {TourStep::Kind::kMove, 10, 6}});
+  ScriptedTour tour({{robot::Command::Kind::kMove, 3, 6}, {robot::Command::Kind::kMove, 10, 6}});
   try {
     runMission(world, truth, spot, tour, {});
     FAIL() << "no error";
@@ -167,10 +168,10 @@ TEST(Mission, ATourThroughAnObstacleIsRefusedNamingTheStep) {
 }
 
 TEST(TourFiles, ParseAndRejectBadSteps) {
-  const std::vector<TourStep> steps =
+  const std::vector<robot::Command> steps =
       parseTour("steps:\n  - move: [1, 2]\n  - turn_deg: 90\n  - observe: {pitch_deg: -30, hold_s: 2}\n", "t.yaml");
   ASSERT_EQ(steps.size(), 3u);
-  EXPECT_EQ(steps[2].kind, TourStep::Kind::kObserve);
+  EXPECT_EQ(steps[2].kind, robot::Command::Kind::kObserve);
   EXPECT_NEAR(steps[2].pitch_rad, -30 * kDegToRad, 1e-12);
   auto message = [](const std::string& yaml) {
     try {
@@ -199,19 +200,19 @@ TEST(SemanticMission, ATourAroundAForkliftGivesOneForkliftObject) {
   const SimWorld world = buildWorld(loadBuiltinScene("factory_a"));
   const SpotParams spot;
   const GroundTruth truth = buildGroundTruth(world, spot, {});
-  std::vector<TourStep> steps;
+  std::vector<robot::Command> steps;
   for (const double deg : {190.0, 225.0, 270.0, 315.0, 350.0}) {
     const double a = deg * kDegToRad;
-    steps.push_back({TourStep::Kind::kMove, 7 + 3.6 * std::cos(a), 6 + 3.6 * std::sin(a)});
-    steps.push_back({TourStep::Kind::kTurn, 0, 0, a + kPi});
-    steps.push_back({TourStep::Kind::kObserve, 0, 0, 0, 0.0, 0.0, 0.5});
-    steps.push_back({TourStep::Kind::kObserve, 0, 0, 0, -30 * kDegToRad, 0.0, 0.5});
+    steps.push_back({robot::Command::Kind::kMove, 7 + 3.6 * std::cos(a), 6 + 3.6 * std::sin(a)});
+    steps.push_back({robot::Command::Kind::kTurn, 0, 0, a + kPi});
+    steps.push_back({robot::Command::Kind::kObserve, 0, 0, 0, 0.0, 0.0, 0.5});
+    steps.push_back({robot::Command::Kind::kObserve, 0, 0, 0, -30 * kDegToRad, 0.0, 0.5});
   }
   ScriptedTour tour(steps);
   const MissionResult r = runMission(world, truth, spot, tour, {});
-  ASSERT_NE(r.objects, nullptr);
+  ASSERT_NE(r.outputs.objects, nullptr);
   std::vector<const semantic::ObjectModel*> forklifts;
-  for (const auto& o : r.objects->objects())
+  for (const auto& o : r.outputs.objects->objects())
     if (world.class_names[o->classId()] == "forklift" && o->voxelCount() >= 20) forklifts.push_back(o.get());
   ASSERT_EQ(forklifts.size(), 1u);
   const semantic::ObjectModel& f = *forklifts[0];
@@ -241,7 +242,7 @@ TEST(SemanticMission, ATourAroundAForkliftGivesOneForkliftObject) {
     for (const SurfaceVoxel& v : t.voxels) {
       ++total;
       bool hit = false;
-      for (const auto& o : r.objects->objects()) {
+      for (const auto& o : r.outputs.objects->objects()) {
         if (o->classId() != t.class_id) continue;
         hit = hit || o->hasVoxel(v.key);
         for (int axis = 0; axis < 3; ++axis) {
@@ -256,7 +257,7 @@ TEST(SemanticMission, ATourAroundAForkliftGivesOneForkliftObject) {
       covered += hit;
     }
   }
-  EXPECT_NEAR(r.timeseries.back().c_o, static_cast<double>(covered) / static_cast<double>(total), 1e-12);
+  EXPECT_NEAR(r.metrics.timeseries.back().c_o, static_cast<double>(covered) / static_cast<double>(total), 1e-12);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "pose/sim/scene_spec.hpp"
 #include "pose/sim/sim_world.hpp"
 #include "pose/sim/spot.hpp"
+#include "pose/methods/profile.hpp"
 
 namespace pose::sim {
 namespace {
@@ -61,7 +62,7 @@ TEST(BuiltinScenes, TargetTopsLieAboveTheLevelSensorBandAtEveryStandoff) {
   // target lies above the level LiDAR's upper beam (+22.5°).
   for (const std::string& name : builtinSceneNames()) {
     const SceneSpec s = loadBuiltinScene(name);
-    const SpotParams spot = SpotParams::forProfile(s.profile);
+    const SpotParams spot = methods::builtinProfile(s.profile).spot;
     const std::vector<double> standoffs =
         s.profile == "real" ? std::vector<double>{1.2, 1.8, 2.4} : std::vector<double>{3.0, 4.0, 5.0};
     const double sensor_z = spot.body_height_m + spot.lidar_offset_B.z();
@@ -111,12 +112,12 @@ TEST(BuiltinScenes, EverySceneBuildsAndRendersFromItsStart) {
   for (const std::string& name : builtinSceneNames()) {
     SCOPED_TRACE(name);
     const SimWorld w = buildWorld(loadBuiltinScene(name));
-    const SpotParams spot = SpotParams::forProfile(w.spec.profile);
+    const SpotParams spot = methods::builtinProfile(w.spec.profile).spot;
     const PlanarPose& s0 = w.spec.starts.front();
     EXPECT_FALSE(footprintCollides(w.scene, spot, s0.x_m, s0.y_m, s0.yaw_rad));
-    const SpotState st{s0.x_m, s0.y_m, s0.yaw_rad, 0, 0};
+    const robot::BodyState st{s0.x_m, s0.y_m, s0.yaw_rad, 0, 0};
     const sensors::Panorama pano(256, 128);
-    const sensors::CameraFrame f = pano.render(w.scene, st.cameraPose(spot));
+    const sensors::CameraFrame f = pano.render(w.scene, sim::cameraPose(st, spot));
     int objects = 0;
     for (int v = 0; v < f.instance.rows; ++v)
       for (int u = 0; u < f.instance.cols; ++u) objects += f.instance.at<int32_t>(v, u) != 0;

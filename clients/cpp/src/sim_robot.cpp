@@ -2,10 +2,6 @@
 
 #include <chrono>
 
-#include <google/protobuf/io/zero_copy_stream_impl.h>
-#include <google/protobuf/util/delimited_message_util.h>
-#include <google/protobuf/util/json_util.h>
-
 #include "wire/wire.hpp"
 
 namespace pose::client {
@@ -20,10 +16,17 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 v1::OpenSessionRequest openRequestFor(const sim::SimWorld& world, const std::string& robot_name,
                                       const std::string& method, uint64_t seed, const sim::MissionOptions& options,
                                       const std::string& vlm_provider) {
-  const methods::MissionBrief brief = methods::MissionBrief::fromWorld(world);
+  return openRequestFor(world, methods::builtinProfile(world.spec.profile), robot_name, method, seed, options,
+                        vlm_provider);
+}
+
+v1::OpenSessionRequest openRequestFor(const sim::SimWorld& world, const methods::Profile& profile,
+                                      const std::string& robot_name, const std::string& method, uint64_t seed,
+                                      const sim::MissionOptions& options, const std::string& vlm_provider) {
+  const methods::MissionBrief brief = methods::MissionBrief::fromWorld(world, profile);
   v1::OpenSessionRequest r;
   r.set_robot_name(robot_name);
-  r.set_profile(brief.profile);
+  r.set_profile(brief.profile.name);
   r.set_method(method);
   *r.mutable_exploration_bounds() = wire::toWire(brief.bounds_W);
   for (const std::string& c : brief.class_names) r.add_class_names(c);
@@ -43,7 +46,7 @@ v1::SensorFrame encodeFrame(const sim::SensorFrameView& f, const sim::SpotParams
   const double whole = std::floor(f.t_s);
   out.mutable_stamp()->set_seconds(static_cast<int64_t>(whole));
   out.mutable_stamp()->set_nanos(static_cast<int32_t>((f.t_s - whole) * 1e9));
-  *out.mutable_body_pose() = wire::toWire(f.state.bodyPose(spot));
+  *out.mutable_body_pose() = wire::toWire(sim::bodyPose(f.state, spot));
   wire::encodePoints(f.scan.points_W, f.scan.origin_W, out.mutable_cloud());
   if (f.camera != nullptr) {
     v1::Image* im = out.add_images();
@@ -73,7 +76,7 @@ sim::FrameFn RemoteTour::frameHook(FrameRecorder* recorder) {
   };
 }
 
-std::optional<sim::TourStep> RemoteTour::next(const sim::MissionView& view) {
+std::optional<robot::Command> RemoteTour::next(const robot::MissionView& view) {
   const auto t0 = std::chrono::steady_clock::now();
   const v1::RobotCommand cmd = client_.next(view.t_s, wire::toWire(view.state), view.blocked);
   command_wall_s_ += secondsSince(t0);
@@ -84,25 +87,22 @@ std::optional<sim::TourStep> RemoteTour::next(const sim::MissionView& view) {
   return wire::fromWire(cmd);
 }
 
-const v1::PlannerReport& RemoteTour::report() const {
-  if (!report_) report_ = client_.report();
-  return *report_;
-}
+void RemoteTour::missionEnded() { report_ = client_.report(); }
 
 std::vector<std::pair<double, std::string>> RemoteTour::events() const {
   std::vector<std::pair<double, std::string>> out;
-  for (const v1::PlannerEvent& e : report().events()) out.emplace_back(e.t_s(), e.text());
+  for (const v1::PlannerEvent& e : report_.events()) out.emplace_back(e.t_s(), e.text());
   return out;
 }
 
 std::vector<double> RemoteTour::cycleTimesMs() const {
-  return {report().cycle_ms().begin(), report().cycle_ms().end()};
+  return {report_.cycle_ms().begin(), report_.cycle_ms().end()};
 }
 
-std::optional<sim::VlmReport> RemoteTour::vlm() const {
-  const v1::PlannerReport& r = report();
+std::optional<robot::VlmReport> RemoteTour::vlm() const {
+  const v1::PlannerReport& r = report_;
   if (!r.uses_vlm()) return std::nullopt;
-  sim::VlmReport v;
+  robot::VlmReport v;
   v.provider = r.vlm().provider();
   v.provider_is_model = r.vlm().provider_is_model();
   v.sessions = r.vlm().sessions();
@@ -113,55 +113,6 @@ std::optional<sim::VlmReport> RemoteTour::vlm() const {
   v.tokens_estimated = r.vlm().tokens_estimated();
   for (const v1::TokenPoint& p : r.vlm().tokens()) v.tokens_k_at.emplace_back(p.t_s(), p.k_tokens());
   return v;
-}
-
-FrameRecorder::FrameRecorder(const std::filesystem::path& dir, const v1::OpenSessionRequest& open) {
-  std::filesystem::create_directories(dir);
-  std::string json;
-  google::protobuf::util::JsonPrintOptions jo;
-  jo.add_whitespace = true;
-  if (!google::protobuf::util::MessageToJsonString(open, &json, jo).ok()) {
-    throw IoError("cannot write the recording's session.json");
-  }
-  std::ofstream(dir / "session.json") << json;
-  out_.open(dir / "frames.pb", std::ios::binary | std::ios::trunc);
-  if (!out_) throw IoError("cannot open '" + (dir / "frames.pb").string() + "' for writing");
-}
-
-void FrameRecorder::write(const v1::SensorFrame& frame) {
-  if (!google::protobuf::util::SerializeDelimitedToOstream(frame, &out_)) throw IoError("recording: write failed");
-  ++frames_;
-}
-
-ReplayResult replayRecording(RobotClient& client, const std::filesystem::path& dir, const std::string& robot_name) {
-  const std::filesystem::path session_json = dir / "session.json", frames_pb = dir / "frames.pb";
-  std::ifstream js(session_json);
-  if (!js) throw IoError("cannot read '" + session_json.string() + "'");
-  const std::string text((std::istreambuf_iterator<char>(js)), std::istreambuf_iterator<char>());
-  v1::OpenSessionRequest open;
-  if (const auto st = google::protobuf::util::JsonStringToMessage(text, &open); !st.ok()) {
-    throw FormatError("'" + session_json.string() + "' is not an OpenSessionRequest: " + std::string(st.message()));
-  }
-  if (!robot_name.empty()) open.set_robot_name(robot_name);
-  ReplayResult result;
-  result.session = client.open(open);
-  std::ifstream in(frames_pb, std::ios::binary);
-  if (!in) throw IoError("cannot read '" + frames_pb.string() + "'");
-  google::protobuf::io::IstreamInputStream zin(&in);
-  while (true) {
-    v1::SensorFrame frame;
-    bool clean_eof = false;
-    if (!google::protobuf::util::ParseDelimitedFromZeroCopyStream(&frame, &zin, &clean_eof)) {
-      if (clean_eof) break;
-      throw FormatError("'" + frames_pb.string() + "': frame " + std::to_string(result.frames_read) +
-                        " is truncated or not a SensorFrame");
-    }
-    frame.clear_session_id();
-    client.send(std::move(frame));
-    ++result.frames_read;
-  }
-  result.summary = client.finishStream();
-  return result;
 }
 
 }  // namespace pose::client

@@ -48,8 +48,8 @@ const std::vector<uint64_t>& FrameMapper::insertScan(const Vector3d& origin_W, s
   return touched;
 }
 
-FusedFrame FrameMapper::fuseFrame(const sensors::LidarScan& scan, const cv::Mat& rgb, const cv::Mat& instance,
-                                  const Isometry3d& T_W_C, const std::vector<sensors::MaskInfo>& masks, double t_s) {
+FusedFrame FrameMapper::fuseFrame(std::span<const Vector3f> points_W, const cv::Mat& rgb, const cv::Mat& instance,
+                                  const Isometry3d& T_W_C, const std::vector<robot::MaskInfo>& masks, double t_s) {
   if (!objects_) throw InvalidArgument("FrameMapper::fuseFrame: semantic mapping is off for this map");
   const auto size_ok = [&](const cv::Mat& m, int type) {
     return m.type() == type && m.cols == camera_->imageWidth() && m.rows == camera_->imageHeight();
@@ -62,7 +62,7 @@ FusedFrame FrameMapper::fuseFrame(const sensors::LidarScan& scan, const cv::Mat&
                           std::to_string(instance.rows));
   }
   ++frames_;
-  const sensors::FusionResult fused = sensors::fuseScan(scan, *camera_, instance, T_W_C, masks, options_.fusion);
+  const sensors::FusionResult fused = sensors::fuseScan(points_W, *camera_, instance, T_W_C, masks, options_.fusion);
   addFusionStats(&fusion_, fused.stats);
   FusedFrame out;
   out.stats = fused.stats;

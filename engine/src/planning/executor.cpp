@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "pose/core/rotation.hpp"
+#include "pose/planning/arrival_posture.hpp"
 
 namespace pose::planning {
 namespace {
@@ -46,7 +47,7 @@ void Executor::log(double t_s, const std::string& text) {
   if (plannerProfiling()) std::fprintf(stderr, "%.1f s  %s\n", t_s, text.c_str());
 }
 
-std::optional<RobotCommand> Executor::finish(const ExecutorInput& in, const std::string& reason,
+std::optional<robot::Command> Executor::finish(const ExecutorInput& in, const std::string& reason,
                                              const std::string& text) {
   state_ = State::kDone;
   end_reason_ = reason;
@@ -89,7 +90,7 @@ bool Executor::replan(const ExecutorInput& in, const std::string& why) {
   return true;
 }
 
-std::optional<RobotCommand> Executor::recover(const ExecutorInput& in) {
+std::optional<robot::Command> Executor::recover(const ExecutorInput& in) {
   // Back up to the latest travelled position at least backup_m away.
   while (!history_.empty() && (history_.back() - in.position_W).norm() < options_.backup_m) history_.pop_back();
   state_ = State::kRecover;
@@ -100,53 +101,42 @@ std::optional<RobotCommand> Executor::recover(const ExecutorInput& in) {
   const Vector2d back = history_.back();
   history_.pop_back();
   log(in.t_s, "recover: backing up to " + at(back.x(), back.y()));
-  return RobotCommand{RobotCommand::Kind::kMoveBack, back.x(), back.y(), 0.0};
+  return robot::Command{robot::Command::Kind::kMoveBack, back.x(), back.y(), 0.0};
 }
 
-std::optional<RobotCommand> Executor::observeSemantic(const ExecutorInput& in) {
-  const PlannerConfig& cfg = planner_.config();
-  const RobotModel& robot = planner_.robot();
+std::optional<robot::Command> Executor::observeSemantic(const ExecutorInput& in) {
   if (!pending_) {
     // Choose the observation once, on arrival, from the map as it is now.
     PendingObservation p;
     p.yaw_rad = target_->yaw_rad;
     p.ask = advisor_ != nullptr;
-    const semantic::ObjectModel* object = in.objects ? in.objects->find(target_->object_id) : nullptr;
-    if (!p.ask && cfg.posture_mode != PostureMode::kLevel && object != nullptr) {
-      const PostureGains g = postureGainsHere(in, *object);
-      if (g.adopt) {
-        p.tilted = true;
-        p.pitch_rad = g.pitch_rad;
-        p.roll_rad = g.roll_rad;
-        std::string how = "facing the object";
-        if (cfg.posture_mode == PostureMode::kAimAligned) {
-          const AimAlignedPosture a = aimAlignedPosture(target_->yaw_rad, g.pitch_rad, g.roll_rad, in.yaw_rad,
-                                                        cfg.yaw_step_rad, robot.pitch_max_rad, robot.roll_max_rad);
-          p.yaw_rad = a.yaw_rad;
-          p.pitch_rad = a.pitch_rad;
-          p.roll_rad = a.roll_rad;
-          how = "aim-aligned, turn " + std::to_string(static_cast<int>(std::lround(a.delta_yaw_rad * kRadToDeg))) +
-                " deg" + (a.fallback ? " (target-facing fallback)" : "");
-        }
-        log(in.t_s, "posture at " + describe(*target_) + ": G* " + std::to_string(g.gains[static_cast<size_t>(g.best)]) +
-                        " > G0 " + std::to_string(g.level_gain) + ", pitch " +
+    if (!p.ask) {
+      const semantic::ObjectModel* object = in.objects ? in.objects->find(target_->object_id) : nullptr;
+      const ArrivalPosture a = chooseArrivalPosture(*in.map, object, in.position_W, in.yaw_rad, target_->yaw_rad,
+                                                    planner_.config(), planner_.robot());
+      p.yaw_rad = a.yaw_rad;
+      p.tilted = a.tilted;
+      p.pitch_rad = a.pitch_rad;
+      p.roll_rad = a.roll_rad;
+      if (a.tilted) {
+        log(in.t_s, "posture at " + describe(*target_) + ": G* " +
+                        std::to_string(a.gains.gains[static_cast<size_t>(a.gains.best)]) + " > G0 " +
+                        std::to_string(a.gains.level_gain) + ", pitch " +
                         std::to_string(static_cast<int>(std::lround(p.pitch_rad * kRadToDeg))) + " roll " +
-                        std::to_string(static_cast<int>(std::lround(p.roll_rad * kRadToDeg))) + " deg, " + how);
-      } else if (cfg.posture_mode == PostureMode::kAimAligned) {
-        p.yaw_rad = in.yaw_rad;  // a level band is the same at every heading: no turn
+                        std::to_string(static_cast<int>(std::lround(p.roll_rad * kRadToDeg))) + " deg, " + a.how);
       }
     }
     pending_ = p;
   }
   if (std::abs(wrapAngle(pending_->yaw_rad - in.yaw_rad)) > options_.yaw_tolerance_rad) {
     state_ = State::kAlign;
-    return RobotCommand{RobotCommand::Kind::kTurn, 0.0, 0.0, pending_->yaw_rad};
+    return robot::Command{robot::Command::Kind::kTurn, 0.0, 0.0, pending_->yaw_rad};
   }
   if (pending_->ask) return adviseAndObserve(in);
   const PendingObservation p = *pending_;
   completeObservation(in);
   if (p.tilted) return postureCommand(in, p.pitch_rad, p.roll_rad);
-  return RobotCommand{RobotCommand::Kind::kCapture, in.position_W.x(), in.position_W.y(), in.yaw_rad};
+  return robot::Command{robot::Command::Kind::kCapture, in.position_W.x(), in.position_W.y(), in.yaw_rad};
 }
 
 void Executor::completeObservation(const ExecutorInput& in) {
@@ -158,11 +148,11 @@ void Executor::completeObservation(const ExecutorInput& in) {
   state_ = State::kPlan;
 }
 
-std::optional<RobotCommand> Executor::adviseAndObserve(const ExecutorInput& in) {
+std::optional<robot::Command> Executor::adviseAndObserve(const ExecutorInput& in) {
   PendingObservation& p = *pending_;
   if (!p.captured) {  // the panorama the advisor looks at
     p.captured = true;
-    return RobotCommand{RobotCommand::Kind::kCapture, in.position_W.x(), in.position_W.y(), in.yaw_rad};
+    return robot::Command{robot::Command::Kind::kCapture, in.position_W.x(), in.position_W.y(), in.yaw_rad};
   }
   if (!p.asked) {
     p.asked = true;
@@ -185,7 +175,7 @@ std::optional<RobotCommand> Executor::adviseAndObserve(const ExecutorInput& in) 
     log(in.t_s, "arrival advice at " + describe(*target_) + ": " + std::to_string(p.queue.size()) + " postures" +
                     (a.note.empty() ? "" : " (" + a.note + ")"));
     if (a.wait_s > 0.0) {
-      RobotCommand w{RobotCommand::Kind::kWait, in.position_W.x(), in.position_W.y(), in.yaw_rad};
+      robot::Command w{robot::Command::Kind::kWait, in.position_W.x(), in.position_W.y(), in.yaw_rad};
       w.hold_s = a.wait_s;
       return w;
     }
@@ -206,16 +196,16 @@ PostureGains Executor::postureGainsHere(const ExecutorInput& in, const semantic:
   return evaluatePostureGrid(*in.map, {&q, 1}, planner_.config().posture)[0];
 }
 
-RobotCommand Executor::postureCommand(const ExecutorInput& in, double pitch_rad, double roll_rad) {
+robot::Command Executor::postureCommand(const ExecutorInput& in, double pitch_rad, double roll_rad) {
   ++postures_;
-  RobotCommand c{RobotCommand::Kind::kObserve, in.position_W.x(), in.position_W.y(), in.yaw_rad};
+  robot::Command c{robot::Command::Kind::kObserve, in.position_W.x(), in.position_W.y(), in.yaw_rad};
   c.pitch_rad = pitch_rad;
   c.roll_rad = roll_rad;
   c.hold_s = planner_.robot().posture_hold_s;
   return c;
 }
 
-std::optional<RobotCommand> Executor::next(const ExecutorInput& in) {
+std::optional<robot::Command> Executor::next(const ExecutorInput& in) {
   if (state_ == State::kDone) return std::nullopt;
   // Commands that take no time (captures, zero-length legs) must not repeat forever.
   if (in.t_s > last_call_t_ + 1e-9) {
@@ -233,7 +223,7 @@ std::optional<RobotCommand> Executor::next(const ExecutorInput& in) {
   if (!started_) {  // look around before the first plan: the map is still empty
     started_ = true;
     log(in.t_s, "start at " + at(in.position_W.x(), in.position_W.y()) + ": initial observation");
-    return RobotCommand{RobotCommand::Kind::kCapture, in.position_W.x(), in.position_W.y(), in.yaw_rad};
+    return robot::Command{robot::Command::Kind::kCapture, in.position_W.x(), in.position_W.y(), in.yaw_rad};
   }
 
   bool force = false;
@@ -265,7 +255,7 @@ std::optional<RobotCommand> Executor::next(const ExecutorInput& in) {
   // Arrival.
   if (target_ && (in.position_W - target_->position_W).norm() <= options_.arrive_tolerance_m) {
     if (target_->kind == Viewpoint::Kind::kSemantic) {
-      if (std::optional<RobotCommand> c = observeSemantic(in)) return c;
+      if (std::optional<robot::Command> c = observeSemantic(in)) return c;
       force = true;  // observed without a posture (arrival advisor): plan on now
       why = "observed";
     } else {
@@ -314,12 +304,12 @@ std::optional<RobotCommand> Executor::next(const ExecutorInput& in) {
   return legTowards(in.position_W, waypoints_.front());
 }
 
-RobotCommand Executor::legTowards(const Vector2d& from, const Vector2d& w) const {
+robot::Command Executor::legTowards(const Vector2d& from, const Vector2d& w) const {
   const Vector2d d = w - from;
   const double len = d.norm();
   const double step = std::min(len, options_.max_leg_m);
   const Vector2d to = len > 0 ? Vector2d(from + d * (step / len)) : w;
-  return RobotCommand{RobotCommand::Kind::kMove, to.x(), to.y(), 0.0};
+  return robot::Command{robot::Command::Kind::kMove, to.x(), to.y(), 0.0};
 }
 
 }  // namespace pose::planning

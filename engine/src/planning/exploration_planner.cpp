@@ -9,6 +9,7 @@
 
 #include "pose/core/error.hpp"
 #include "pose/core/rotation.hpp"
+#include "pose/planning/tour_costs.hpp"
 #include "pose/planning/tsp/tsp_solver.hpp"
 
 namespace pose::planning {
@@ -107,21 +108,7 @@ std::vector<int> ExplorationPlanner::warmStart(const std::vector<Viewpoint>& nod
   return order;
 }
 
-Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::ObjectMap* objects,
-                              const Vector2d& robot_W, double robot_yaw, double t_s) {
-  const auto t0 = std::chrono::steady_clock::now();
-  Plan plan;
-  Vector2i rc = grid_.cellOf(robot_W);
-  rc = rc.cwiseMax(Vector2i(0, 0)).cwiseMin(Vector2i(grid_.width() - 1, grid_.height() - 1));
-  robot_field_.emplace(grid_, grid_.index(rc));
-  const DistanceField& field = *robot_field_;
-
-  // Exploration viewpoints.
-  const std::vector<FrontierCluster> clusters = findFrontiers(grid_, config_.min_frontier_cells);
-  const auto t1 = std::chrono::steady_clock::now();
-  const std::vector<ExplorationViewpoint> evs =
-      selectExplorationViewpoints(map, grid_, field, clusters, gains_, config_.exploration);
-  const auto t2 = std::chrono::steady_clock::now();
+std::vector<Viewpoint> ExplorationPlanner::explorationNodes(const std::vector<ExplorationViewpoint>& evs) const {
   std::vector<Viewpoint> nodes;
   for (const ExplorationViewpoint& e : evs) {
     if (std::any_of(excluded_positions_.begin(), excluded_positions_.end(),
@@ -135,9 +122,15 @@ Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::Obje
     v.value = e.reward;
     nodes.push_back(v);
   }
+  return nodes;
+}
 
-  // Semantic viewpoints: per object the pruner's keep set where it has a verdict, else
-  // the geometric default, best candidate per open sector (Algorithm 1 line 13).
+std::vector<Viewpoint> ExplorationPlanner::semanticNodes(const map::OccupancyMap& map,
+                                                         const semantic::ObjectMap* objects, const Vector2d& robot_W,
+                                                         double t_s) {
+  // Per object the pruner's keep set where it has a verdict, else the geometric default,
+  // best candidate per open sector (Algorithm 1 line 13); the nearest by path cost first.
+  const DistanceField& field = *robot_field_;
   candidates_.clear();
   std::vector<SemanticCandidate> best;
   if (objects != nullptr) {
@@ -160,6 +153,7 @@ Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::Obje
   if (static_cast<int>(best.size()) > config_.max_semantic_viewpoints) {
     best.resize(static_cast<size_t>(config_.max_semantic_viewpoints));
   }
+  std::vector<Viewpoint> nodes;
   for (const SemanticCandidate& s : best) {
     Viewpoint v;
     v.kind = Viewpoint::Kind::kSemantic;
@@ -171,63 +165,36 @@ Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::Obje
     v.value = s.score_px2;
     nodes.push_back(v);
   }
+  return nodes;
+}
+
+Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::ObjectMap* objects,
+                              const Vector2d& robot_W, double robot_yaw, double t_s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Plan plan;
+  Vector2i rc = grid_.cellOf(robot_W);
+  rc = rc.cwiseMax(Vector2i(0, 0)).cwiseMin(Vector2i(grid_.width() - 1, grid_.height() - 1));
+  robot_field_.emplace(grid_, grid_.index(rc));
+  const DistanceField& field = *robot_field_;
+
+  // Exploration viewpoints.
+  const std::vector<FrontierCluster> clusters = findFrontiers(grid_, config_.min_frontier_cells);
+  const auto t1 = std::chrono::steady_clock::now();
+  const std::vector<ExplorationViewpoint> evs =
+      selectExplorationViewpoints(map, grid_, field, clusters, gains_, config_.exploration);
+  const auto t2 = std::chrono::steady_clock::now();
+  std::vector<Viewpoint> nodes = explorationNodes(evs);
+  const std::vector<Viewpoint> semantic = semanticNodes(map, objects, robot_W, t_s);
+  nodes.insert(nodes.end(), semantic.begin(), semantic.end());
   const auto t3 = std::chrono::steady_clock::now();
   plan.stats.frontier_clusters = clusters.size();
   plan.stats.exploration_viewpoints = evs.size();
   plan.stats.semantic_candidates = candidates_.size();
-  plan.stats.semantic_viewpoints = best.size();
+  plan.stats.semantic_viewpoints = semantic.size();
 
   if (!nodes.empty()) {
-    // Cost matrix: node 0 is the robot; one early-stopping Dijkstra field per viewpoint.
-    const int n = static_cast<int>(nodes.size()) + 1;
-    std::vector<int> cells;
-    for (const Viewpoint& v : nodes) cells.push_back(v.cell);
-    std::vector<double> costs(static_cast<size_t>(n) * n, 0.0);
-    for (int j = 1; j < n; ++j) {
-      costs[static_cast<size_t>(j)] =
-          travelTime(robot_W, true, robot_yaw, nodes[static_cast<size_t>(j - 1)], field.cost(cells[j - 1]), robot_);
-    }
-    for (int i = 1; i < n; ++i) {
-      const Viewpoint& a = nodes[static_cast<size_t>(i - 1)];
-      // Straight, clear legs cost their length. Of the targets out of sight, the
-      // exact_neighbours nearest get an early-stopping Dijkstra field; the others (far apart,
-      // rarely adjacent in a good tour) the estimate max(|ab|, |L(robot,b) - L(robot,a)|)
-      // times detour_factor, from the triangle inequality on the robot's field.
-      std::vector<double> path(static_cast<size_t>(n), kUnreachable);
-      std::vector<std::pair<double, int>> hidden;
-      for (int j = 1; j < n; ++j) {
-        if (i == j) continue;
-        const Viewpoint& b = nodes[static_cast<size_t>(j - 1)];
-        const double d = (b.position_W - a.position_W).norm();
-        if (grid_.segmentClear(a.position_W, b.position_W)) {
-          path[static_cast<size_t>(j)] = d;
-        } else {
-          hidden.emplace_back(d, j);
-        }
-      }
-      std::sort(hidden.begin(), hidden.end());
-      const size_t exact = std::min(hidden.size(), static_cast<size_t>(config_.exact_neighbours));
-      if (exact > 0) {
-        std::vector<int> targets;
-        for (size_t k = 0; k < exact; ++k) targets.push_back(cells[static_cast<size_t>(hidden[k].second - 1)]);
-        const DistanceField fi(grid_, a.cell, targets);
-        for (size_t k = 0; k < exact; ++k) {
-          const int j = hidden[k].second;
-          path[static_cast<size_t>(j)] = fi.cost(cells[static_cast<size_t>(j - 1)]);
-        }
-      }
-      for (size_t k = exact; k < hidden.size(); ++k) {
-        const int j = hidden[k].second;
-        const double dr = std::abs(field.cost(cells[static_cast<size_t>(j - 1)]) - field.cost(a.cell));
-        path[static_cast<size_t>(j)] = config_.detour_factor * std::max(hidden[k].first, dr);
-      }
-      for (int j = 1; j < n; ++j) {
-        if (i == j) continue;
-        costs[static_cast<size_t>(i) * n + j] =
-            travelTime(a.position_W, a.hasYaw(), a.yaw_rad, nodes[static_cast<size_t>(j - 1)], path[static_cast<size_t>(j)], robot_);
-      }
-    }
-    const CostMatrix matrix(n, std::move(costs));
+    const CostMatrix matrix = tourCostMatrix(grid_, field, robot_W, robot_yaw, nodes, robot_,
+                                             {config_.exact_neighbours, config_.detour_factor});
     TspOptions to;
     to.time_limit_ms = std::numeric_limits<double>::infinity();
     to.max_iterations = config_.tsp_iterations;
@@ -242,7 +209,7 @@ Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::Obje
     auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
     const auto t4 = std::chrono::steady_clock::now();
     std::fprintf(stderr, "plan: field+frontiers %.1f ms (%zu clusters), exploration %.1f ms (%zu, gains %zu), semantic %.1f ms (%zu), tsp %.1f ms\n",
-                 ms(t0, t1), clusters.size(), ms(t1, t2), evs.size(), gains_.evaluations(), ms(t2, t3), best.size(), ms(t3, t4));
+                 ms(t0, t1), clusters.size(), ms(t1, t2), evs.size(), gains_.evaluations(), ms(t2, t3), semantic.size(), ms(t3, t4));
   }
   plan.stats.gain_evaluations = gains_.evaluations();
   plan.stats.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

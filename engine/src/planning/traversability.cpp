@@ -33,6 +33,7 @@ TraversabilityGrid::TraversabilityGrid(const TraversabilityOptions& o) : options
   height_ = std::max(1, static_cast<int>(std::ceil(size.y() / o.cell_m - 1e-9)));
   state_.assign(static_cast<size_t>(width_) * height_, static_cast<uint8_t>(CellState::kUnknown));
   clearance_.assign(state_.size(), 0.0f);
+  refreshClearance();
 }
 
 Vector2i TraversabilityGrid::cellOf(const Vector2d& p) const {
@@ -105,6 +106,7 @@ void TraversabilityGrid::update(const map::OccupancyMap& map, std::span<const ui
     recomputeCell(map, acc, c.x(), c.y());
   }
   if (last_changed_ > 0) ++version_;
+  refreshClearance();
 }
 
 void TraversabilityGrid::rebuild(const map::OccupancyMap& map) {
@@ -114,9 +116,10 @@ void TraversabilityGrid::rebuild(const map::OccupancyMap& map) {
     for (int cx = 0; cx < width_; ++cx) recomputeCell(map, acc, cx, cy);
   }
   if (last_changed_ > 0) ++version_;
+  refreshClearance();
 }
 
-void TraversabilityGrid::refreshClearance() const {
+void TraversabilityGrid::refreshClearance() {
   if (!clearance_dirty_) return;
   // distanceTransform measures to the nearest zero pixel: obstacles are the zeros, and so is
   // a one-cell frame around the grid (the walls beyond the bounds are obstacles too).
@@ -137,10 +140,7 @@ void TraversabilityGrid::refreshClearance() const {
   clearance_dirty_ = false;
 }
 
-double TraversabilityGrid::clearance(int i) const {
-  refreshClearance();
-  return clearance_[static_cast<size_t>(i)];
-}
+double TraversabilityGrid::clearance(int i) const { return clearance_[static_cast<size_t>(i)]; }
 
 bool TraversabilityGrid::blocked(int i) const {
   // Clearance runs between cell centres; an obstacle's surface may lie half a cell nearer.

@@ -177,8 +177,8 @@ GroundTruth buildGroundTruth(const SimWorld& world, const SpotParams& spot, cons
   const sensors::LidarModel lidar(options.sweep_lidar);
   raycast::ScanInserter inserter({.max_range_m = options.ray_range_m});
   for (size_t k = 0; k < poses.size(); ++k) {
-    const SpotState st{poses[k].x(), poses[k].y(), 0.0, 0.0, 0.0};
-    const sensors::LidarScan scan = lidar.simulate(world.scene, st.lidarPose(spot), 0, k);
+    const robot::BodyState st{poses[k].x(), poses[k].y(), 0.0, 0.0, 0.0};
+    const sensors::LidarScan scan = lidar.simulate(world.scene, lidarPose(st, spot), 0, k);
     if (!scan.points_W.empty()) inserter.insert(scan.origin_W, scan.points_W, &reference);
   }
   const AlignedBox3d bounds = world.spec.bounds();

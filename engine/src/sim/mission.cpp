@@ -31,7 +31,7 @@ int footprintSamples(const MotionSegment& seg) {
 int firstCollidingSample(const SimWorld& world, const SpotParams& spot, const MotionSegment& seg) {
   const int n = footprintSamples(seg);
   for (int k = 0; k <= n; ++k) {
-    const SpotState s = seg.at(seg.duration_s * k / n);
+    const robot::BodyState s = seg.at(seg.duration_s * k / n);
     if (footprintCollides(world.scene, spot, s.x_m, s.y_m, s.yaw_rad)) return k;
   }
   return -1;
@@ -42,7 +42,7 @@ int firstCollidingSample(const SimWorld& world, const SpotParams& spot, const Mo
 void checkFootprint(const SimWorld& world, const SpotParams& spot, const MotionSegment& seg, size_t step_no) {
   const int k = firstCollidingSample(world, spot, seg);
   if (k < 0) return;
-  const SpotState s = seg.at(seg.duration_s * k / footprintSamples(seg));
+  const robot::BodyState s = seg.at(seg.duration_s * k / footprintSamples(seg));
   std::ostringstream os;
   os << "tour step " << step_no << ": Spot's footprint hits the scene at (" << s.x_m << ", " << s.y_m
      << ") on the way from (" << seg.from.x_m << ", " << seg.from.y_m << ") to (" << seg.to.x_m << ", "
@@ -89,16 +89,16 @@ double areaUnderCoverage(const std::vector<TimeSample>& series, double t_end_s) 
   return area / t_end_s;
 }
 
-SpotState startState(const SimWorld& world, const SpotParams& spot, const MissionOptions& o) {
+robot::BodyState startState(const SimWorld& world, const SpotParams& spot, const MissionOptions& o) {
   const auto& starts = world.spec.starts;
   const PlanarPose& start = starts[static_cast<size_t>((o.seed == 0 ? 0 : o.seed - 1) % starts.size())];
-  SpotState s{start.x_m, start.y_m, start.yaw_rad, 0.0, 0.0};
+  robot::BodyState s{start.x_m, start.y_m, start.yaw_rad, 0.0, 0.0};
   if (o.start_jitter_m <= 0.0) return s;
   constexpr uint64_t kStream = 0x5741525453ULL;  // "START"
   for (uint64_t k = 0; k < 16; ++k) {
     const double r = o.start_jitter_m * std::sqrt(uniformFromCounter(o.seed, kStream, 3 * k));
     const double a = 2.0 * kPi * uniformFromCounter(o.seed, kStream, 3 * k + 1);
-    SpotState c = s;
+    robot::BodyState c = s;
     c.x_m += r * std::cos(a);
     c.y_m += r * std::sin(a);
     c.yaw_rad = wrapAngle(2.0 * kPi * uniformFromCounter(o.seed, kStream, 3 * k + 2));
@@ -109,20 +109,68 @@ SpotState startState(const SimWorld& world, const SpotParams& spot, const Missio
   return s;
 }
 
-MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const SpotParams& spot,
-                         TourSource& source, const MissionOptions& o, const MissionHooks& hooks) {
-  requireArgument(o.scan_rate_hz > 0, "MissionOptions", "scan_rate_hz", o.scan_rate_hz, "must be > 0");
-  requireArgument(o.sample_period_s > 0, "MissionOptions", "sample_period_s", o.sample_period_s, "must be > 0");
-  requireArgument(o.time_limit_s > 0, "MissionOptions", "time_limit_s", o.time_limit_s, "must be > 0");
-  requireArgument(std::abs(o.resolution_m - truth.resolution_m) < 1e-12, "MissionOptions", "resolution_m",
-                  o.resolution_m, "must equal the ground truth's resolution");
-  const auto wall0 = Clock::now();
-  const SpotKinematics kin(spot);
-  const sensors::LidarModel lidar(o.lidar);
-  MissionResult r;
-  r.scene = world.spec.name;
-  r.method = source.method();
-  r.seed = o.seed;
+namespace {
+
+/// The mission loop (DESIGN.md §5–6) with its state as members: simulated time, Spot's
+/// state, the scan and sample schedules, the mapper and the coverage tracker. One object
+/// per run; run() once.
+class MissionRunner {
+ public:
+  MissionRunner(const SimWorld& world, const GroundTruth& truth, const SpotParams& spot, robot::CommandSource& source,
+                const MissionOptions& options, const MissionHooks& hooks);
+  MissionResult run();
+
+ private:
+  /// Asks the source for commands and executes them until the rule, the limit or the
+  /// source ends the mission.
+  void commandLoop();
+  /// The source has nothing left: settle for one plateau window past the goal (planners),
+  /// else take the last sample and end.
+  void endOfCommands();
+  /// Spot's motion segments for a command; drives are checked (scripted) or cut short
+  /// (planners) where the footprint would touch the scene.
+  std::vector<MotionSegment> segmentsFor(const robot::Command& command, size_t step_no, bool* blocked);
+  /// Advances simulated time through one motion segment, scanning and sampling on schedule.
+  void advance(const MotionSegment& seg);
+  /// One LiDAR scan at s (time ts) into the map and the coverage, with a camera frame when
+  /// due (always at an observation).
+  void scanAt(const robot::BodyState& s, double ts, bool observation);
+  /// Renders a camera frame at s and, with semantic mapping, fuses it with `scan`.
+  sensors::CameraFrame cameraFrame(const robot::BodyState& s, const sensors::LidarScan& scan, double ts);
+  /// One metrics sample; stops the mission when the termination rule fires.
+  void sample(double ts, double dist_now);
+  /// Metrics up to the effective terminal, the source's reports and the maps.
+  MissionResult finish();
+
+  const SimWorld& world_;
+  const GroundTruth& truth_;
+  const SpotParams& spot_;
+  robot::CommandSource& source_;
+  const MissionOptions& options_;
+  const MissionHooks& hooks_;
+  const Clock::time_point wall0_;
+  const SpotKinematics kin_;
+  const sensors::LidarModel lidar_;
+  mapping::FrameMapper mapper_;
+  CoverageTracker coverage_;
+  /// Class of each ground-truth instance: what a detector would report with its mask.
+  std::unordered_map<int32_t, uint16_t> class_of_instance_;
+  MissionResult r_;
+
+  robot::BodyState state_;
+  double t_ = 0.0, dist_ = 0.0;
+  const double scan_dt_;
+  size_t next_scan_ = 0;    // scan k at k · scan_dt
+  size_t next_sample_ = 0;  // sample k at k · sample_period
+  bool stop_ = false;
+  double next_camera_t_ = 0.0;
+  std::vector<robot::MaskInfo> masks_;      // of the latest camera frame
+  bool capture_only_ = false;               // the observation in progress is a level capture, not a posture
+  sensors::CameraFrame last_frame_;
+  bool have_frame_ = false;
+};
+
+mapping::FrameMapperOptions mapperOptions(const SimWorld& world, const MissionOptions& o) {
   mapping::FrameMapperOptions mo;
   mo.resolution_m = o.resolution_m;
   mo.ray_range_m = o.ray_range_m;
@@ -132,202 +180,244 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
   mo.fusion = o.fusion;
   mo.fusion.num_classes = static_cast<int>(world.class_names.size());
   mo.object_map = o.object_map;
-  mapping::FrameMapper mapper(mo);
-  const sensors::Panorama* camera = mapper.camera();
-  const bool semantic = mapper.semantic();
-  CoverageTracker coverage(truth, semantic ? CoverageTracker::ObjectSource::kObjectModels
-                                           : CoverageTracker::ObjectSource::kMapOccupancy);
-  // Class of each ground-truth instance: what a detector would report with its mask.
-  std::unordered_map<int32_t, uint16_t> class_of_instance;
+  return mo;
+}
+
+const MissionOptions& validated(const MissionOptions& o, const GroundTruth& truth) {
+  requireArgument(o.scan_rate_hz > 0, "MissionOptions", "scan_rate_hz", o.scan_rate_hz, "must be > 0");
+  requireArgument(o.sample_period_s > 0, "MissionOptions", "sample_period_s", o.sample_period_s, "must be > 0");
+  requireArgument(o.time_limit_s > 0, "MissionOptions", "time_limit_s", o.time_limit_s, "must be > 0");
+  requireArgument(std::abs(o.resolution_m - truth.resolution_m) < 1e-12, "MissionOptions", "resolution_m",
+                  o.resolution_m, "must equal the ground truth's resolution");
+  return o;
+}
+
+MissionRunner::MissionRunner(const SimWorld& world, const GroundTruth& truth, const SpotParams& spot,
+                             robot::CommandSource& source, const MissionOptions& options, const MissionHooks& hooks)
+    : world_(world),
+      truth_(truth),
+      spot_(spot),
+      source_(source),
+      options_(validated(options, truth)),
+      hooks_(hooks),
+      wall0_(Clock::now()),
+      kin_(spot),
+      lidar_(options.lidar),
+      mapper_(mapperOptions(world, options)),
+      coverage_(truth, mapper_.semantic() ? CoverageTracker::ObjectSource::kObjectModels
+                                          : CoverageTracker::ObjectSource::kMapOccupancy),
+      scan_dt_(1.0 / options.scan_rate_hz) {
+  r_.metrics.scene = world.spec.name;
+  r_.metrics.method = source.method();
+  r_.metrics.seed = options.seed;
   for (const ObjectSpec& obj : world.spec.objects) {
-    class_of_instance[static_cast<int32_t>(obj.instance_id)] = world.classId(obj.semantic_class);
+    class_of_instance_[static_cast<int32_t>(obj.instance_id)] = world.classId(obj.semantic_class);
   }
-  double next_camera_t = 0.0;
-  std::vector<sensors::MaskInfo> masks;
-  // Renders a frame at state s and, with semantic mapping, fuses it with `scan`.
-  auto cameraFrame = [&](const SpotState& s, const sensors::LidarScan& scan, double ts) {
-    auto t0 = Clock::now();
-    sensors::CameraFrame frame = camera->render(world.scene, s.cameraPose(spot));
-    r.camera_s += since(t0);
-    masks.clear();
-    if (semantic) {
-      t0 = Clock::now();
-      masks = sensors::masksFromInstanceImage(frame.instance, [&](int32_t id) {
-        const auto it = class_of_instance.find(id);
-        return it == class_of_instance.end() ? uint16_t{0} : it->second;
-      });
-      const mapping::FusedFrame fused = mapper.fuseFrame(scan, frame.rgb, frame.instance, frame.T_W_C, masks, ts);
-      for (const auto& a : fused.added) coverage.markReconstructed(a.voxels, a.class_id);
-      if (hooks.on_objects) hooks.on_objects(*mapper.objects(), frame);
-      r.semantic_s += since(t0);
-    }
-    next_camera_t = ts + o.camera_period_s;
-    return frame;
-  };
+  state_ = startState(world, spot, options);
+}
 
-  SpotState state = startState(world, spot, o);
-  double t = 0.0, dist = 0.0;
-  const double scan_dt = 1.0 / o.scan_rate_hz;
-  size_t next_scan = 0;    // scan k at k · scan_dt
-  size_t next_sample = 0;  // sample k at k · sample_period
-  bool stop = false;
+sensors::CameraFrame MissionRunner::cameraFrame(const robot::BodyState& s, const sensors::LidarScan& scan, double ts) {
+  auto t0 = Clock::now();
+  sensors::CameraFrame frame = mapper_.camera()->render(world_.scene, cameraPose(s, spot_));
+  r_.compute.camera_s += since(t0);
+  masks_.clear();
+  if (mapper_.semantic()) {
+    t0 = Clock::now();
+    masks_ = sensors::masksFromInstanceImage(frame.instance, [&](int32_t id) {
+      const auto it = class_of_instance_.find(id);
+      return it == class_of_instance_.end() ? uint16_t{0} : it->second;
+    });
+    const mapping::FusedFrame fused = mapper_.fuseFrame(scan.points_W, frame.rgb, frame.instance, frame.T_W_C, masks_, ts);
+    for (const auto& a : fused.added) coverage_.markReconstructed(a.voxels, a.class_id);
+    if (hooks_.on_objects) hooks_.on_objects(*mapper_.objects(), frame);
+    r_.compute.semantic_s += since(t0);
+  }
+  next_camera_t_ = ts + options_.camera_period_s;
+  return frame;
+}
 
-  bool capture_only = false;  // the observation in progress is a level capture, not a posture
-  sensors::CameraFrame last_frame;
-  bool have_frame = false;
-  size_t frames = 0;
-  auto scanAt = [&](const SpotState& s, double ts, bool observation) {
-    auto t0 = Clock::now();
-    const sensors::LidarScan scan = lidar.simulate(world.scene, s.lidarPose(spot), o.seed, r.scans);
-    r.lidar_s += since(t0);
-    if (!scan.points_W.empty()) {
-      t0 = Clock::now();
-      const std::vector<uint64_t>& touched = mapper.insertScan(scan.origin_W, scan.points_W);
-      r.insert_s += since(t0);
-      t0 = Clock::now();
-      coverage.update(mapper.map(), touched);
-      r.coverage_s += since(t0);
-    }
-    if (hooks.on_scan) hooks.on_scan(mapper.map(), s);
-    r.path.push_back(s);
-    ++r.scans;
-    r.points += scan.points_W.size();
-    const bool with_camera = camera && (observation || (semantic && ts >= next_camera_t - 1e-9));
-    if (with_camera) {
-      const sensors::CameraFrame frame = cameraFrame(s, scan, ts);
-      ++frames;
-      last_frame = frame;  // shares the pixels
-      have_frame = true;
-      if (observation && hooks.on_observation && !capture_only) hooks.on_observation(frame, r.n_post - 1);
-    }
-    if (hooks.on_frame) {
-      hooks.on_frame(SensorFrameView{ts, s, scan, with_camera ? &last_frame : nullptr,
-                                     with_camera && semantic ? &masks : nullptr});
-    }
-  };
-  auto sample = [&](double ts, double dist_now) {
-    TimeSample smp{ts, coverage.objectCoverage(), coverage.sceneCoverage(), dist_now, r.n_post};
-    r.timeseries.push_back(smp);
-    if (hooks.progress) hooks.progress(smp, since(wall0));
-    bool fin = false;
-    effectiveTerminal(r.timeseries, o.sample_period_s, o.coverage_goal, o.plateau_window_s, o.plateau_growth, &fin);
-    if (fin) {
-      stop = true;
-      r.end_reason = "coverage";
-    }
-  };
-  // Advances simulated time through one motion segment, scanning and sampling on schedule.
-  auto run = [&](const MotionSegment& seg) {
-    if (seg.kind == MotionSegment::Kind::kHold && !stop) scanAt(seg.from, t, true);  // the observation
-    const double t_end = std::min(t + seg.duration_s, o.time_limit_s);
-    const double dist0 = dist;
-    while (!stop) {
-      const double ts = static_cast<double>(next_scan) * scan_dt;
-      const double tm = static_cast<double>(next_sample) * o.sample_period_s;
-      const double tn = std::min(ts, tm);
-      if (tn > t_end + 1e-12) break;
-      const double local = tn - t;
-      const double frac = seg.duration_s > 0 ? std::clamp(local / seg.duration_s, 0.0, 1.0) : 1.0;
-      if (ts <= tm) {
-        scanAt(seg.at(local), ts, false);
-        ++next_scan;
-      } else {
-        sample(tm, dist0 + frac * seg.distance_m());
-        ++next_sample;
-      }
-    }
-    const double frac = seg.duration_s > 0 ? std::clamp((t_end - t) / seg.duration_s, 0.0, 1.0) : 1.0;
-    state = seg.at(t_end - t);
-    dist = dist0 + frac * seg.distance_m();
-    t = t_end;
-    if (t >= o.time_limit_s - 1e-12 && !stop) {
-      stop = true;
-      r.end_reason = "time_limit";
-    }
-  };
+void MissionRunner::scanAt(const robot::BodyState& s, double ts, bool observation) {
+  auto t0 = Clock::now();
+  const sensors::LidarScan scan = lidar_.simulate(world_.scene, lidarPose(s, spot_), options_.seed, r_.compute.scans);
+  r_.compute.lidar_s += since(t0);
+  if (!scan.points_W.empty()) {
+    t0 = Clock::now();
+    const std::vector<uint64_t>& touched = mapper_.insertScan(scan.origin_W, scan.points_W);
+    r_.compute.insert_s += since(t0);
+    t0 = Clock::now();
+    coverage_.update(mapper_.map(), touched);
+    r_.compute.coverage_s += since(t0);
+  }
+  if (hooks_.on_scan) hooks_.on_scan(mapper_.map(), s);
+  r_.outputs.path.push_back(s);
+  ++r_.compute.scans;
+  r_.compute.points += scan.points_W.size();
+  const bool with_camera =
+      mapper_.camera() != nullptr && (observation || (mapper_.semantic() && ts >= next_camera_t_ - 1e-9));
+  if (with_camera) {
+    const sensors::CameraFrame frame = cameraFrame(s, scan, ts);
+    ++r_.metrics.frames;
+    last_frame_ = frame;  // shares the pixels
+    have_frame_ = true;
+    if (observation && hooks_.on_observation && !capture_only_) hooks_.on_observation(frame, r_.metrics.n_post - 1);
+  }
+  if (hooks_.on_frame) {
+    hooks_.on_frame(SensorFrameView{ts, s, scan, with_camera ? &last_frame_ : nullptr,
+                                    with_camera && mapper_.semantic() ? &masks_ : nullptr});
+  }
+}
 
+void MissionRunner::sample(double ts, double dist_now) {
+  TimeSample smp{ts, coverage_.objectCoverage(), coverage_.sceneCoverage(), dist_now, r_.metrics.n_post};
+  r_.metrics.timeseries.push_back(smp);
+  if (hooks_.progress) hooks_.progress(smp, since(wall0_));
+  bool fin = false;
+  effectiveTerminal(r_.metrics.timeseries, options_.sample_period_s, options_.coverage_goal, options_.plateau_window_s,
+                    options_.plateau_growth, &fin);
+  if (fin) {
+    stop_ = true;
+    r_.metrics.end_reason = "coverage";
+  }
+}
+
+void MissionRunner::advance(const MotionSegment& seg) {
+  if (seg.kind == MotionSegment::Kind::kHold && !stop_) scanAt(seg.from, t_, true);  // the observation
+  const double t_end = std::min(t_ + seg.duration_s, options_.time_limit_s);
+  const double dist0 = dist_;
+  while (!stop_) {
+    const double ts = static_cast<double>(next_scan_) * scan_dt_;
+    const double tm = static_cast<double>(next_sample_) * options_.sample_period_s;
+    const double tn = std::min(ts, tm);
+    if (tn > t_end + 1e-12) break;
+    const double local = tn - t_;
+    const double frac = seg.duration_s > 0 ? std::clamp(local / seg.duration_s, 0.0, 1.0) : 1.0;
+    if (ts <= tm) {
+      scanAt(seg.at(local), ts, false);
+      ++next_scan_;
+    } else {
+      sample(tm, dist0 + frac * seg.distance_m());
+      ++next_sample_;
+    }
+  }
+  const double frac = seg.duration_s > 0 ? std::clamp((t_end - t_) / seg.duration_s, 0.0, 1.0) : 1.0;
+  state_ = seg.at(t_end - t_);
+  dist_ = dist0 + frac * seg.distance_m();
+  t_ = t_end;
+  if (t_ >= options_.time_limit_s - 1e-12 && !stop_) {
+    stop_ = true;
+    r_.metrics.end_reason = "time_limit";
+  }
+}
+
+std::vector<MotionSegment> MissionRunner::segmentsFor(const robot::Command& c, size_t step_no, bool* blocked) {
+  std::vector<MotionSegment> segs;
+  switch (c.kind) {
+    case robot::Command::Kind::kMove: segs = kin_.driveTo(state_, c.x_m, c.y_m); break;
+    case robot::Command::Kind::kMoveBack: segs = kin_.driveTo(state_, c.x_m, c.y_m, true); break;
+    case robot::Command::Kind::kTurn: segs = kin_.turnTo(state_, c.yaw_rad); break;
+    case robot::Command::Kind::kObserve: segs = kin_.observe(state_, c.pitch_rad, c.roll_rad, c.hold_s); break;
+    case robot::Command::Kind::kWait:
+      segs = {MotionSegment{MotionSegment::Kind::kDrive, state_, state_, std::max(0.0, c.hold_s)}};
+      break;
+    case robot::Command::Kind::kCapture: return {};  // no motion (commandLoop takes the capture)
+  }
+  for (MotionSegment& seg : segs) {
+    if (seg.kind != MotionSegment::Kind::kDrive) continue;
+    if (!source_.reportsCollisions()) {
+      checkFootprint(world_, spot_, seg, step_no);
+    } else if (truncateAtCollision(world_, spot_, &seg)) {
+      *blocked = true;
+      ++r_.metrics.collisions;
+    }
+  }
+  return segs;
+}
+
+void MissionRunner::endOfCommands() {
+  // A settling source past the coverage goal stands still (a zero-length drive) for one
+  // plateau window so that the termination rule decides; otherwise take the last sample
+  // now and end.
+  if (source_.settlesAtEnd() && coverage_.sceneCoverage() > options_.coverage_goal) {
+    advance(MotionSegment{MotionSegment::Kind::kDrive, state_, state_,
+                          options_.plateau_window_s + options_.sample_period_s});
+  } else if (static_cast<double>(next_sample_) * options_.sample_period_s <= t_ + 1e-12) {
+    advance(MotionSegment{MotionSegment::Kind::kHold, state_, state_, 0.0});
+  }
+  if (!stop_) r_.metrics.end_reason = source_.endReason();
+}
+
+void MissionRunner::commandLoop() {
   size_t step_no = 0;
   bool blocked = false;
-  const bool stop_at_collisions = source.reportsCollisions();
-  while (!stop) {
-    MissionView view{t, state, &mapper.map(), mapper.objects(), have_frame ? &last_frame : nullptr,
-                     mapper.takeTouchedBlocks(), blocked, coverage.objectCoverage(), coverage.sceneCoverage()};
+  while (!stop_) {
+    const robot::MissionView view{t_,          state_, &mapper_.map(), mapper_.objects(),
+                                  have_frame_ ? &last_frame_ : nullptr, mapper_.takeTouchedBlocks(), blocked};
     blocked = false;
-    const std::optional<TourStep> step = source.next(view);
-    if (!step) {
-      // Tour over. A settling source past the coverage goal stands still (a zero-length
-      // drive) for one plateau window so that the termination rule decides; otherwise take
-      // the last sample now and end.
-      if (source.settlesAtEnd() && coverage.sceneCoverage() > o.coverage_goal) {
-        run(MotionSegment{MotionSegment::Kind::kDrive, state, state, o.plateau_window_s + o.sample_period_s});
-      } else if (static_cast<double>(next_sample) * o.sample_period_s <= t + 1e-12) {
-        run(MotionSegment{MotionSegment::Kind::kHold, state, state, 0.0});
-      }
-      if (!stop) r.end_reason = source.endReason();
-      break;
+    const std::optional<robot::Command> command = source_.next(view);
+    if (!command) {
+      endOfCommands();
+      return;
     }
     ++step_no;
-    std::vector<MotionSegment> segs;
-    switch (step->kind) {
-      case TourStep::Kind::kMove: segs = kin.driveTo(state, step->x_m, step->y_m); break;
-      case TourStep::Kind::kMoveBack: segs = kin.driveTo(state, step->x_m, step->y_m, true); break;
-      case TourStep::Kind::kTurn: segs = kin.turnTo(state, step->yaw_rad); break;
-      case TourStep::Kind::kObserve: segs = kin.observe(state, step->pitch_rad, step->roll_rad, step->hold_s); break;
-      case TourStep::Kind::kWait:
-        segs = {MotionSegment{MotionSegment::Kind::kDrive, state, state, std::max(0.0, step->hold_s)}};
-        break;
-      case TourStep::Kind::kCapture:
-        capture_only = true;
-        scanAt(state, t, true);
-        capture_only = false;
-        continue;
+    if (command->kind == robot::Command::Kind::kCapture) {
+      capture_only_ = true;
+      scanAt(state_, t_, true);
+      capture_only_ = false;
+      continue;
     }
-    for (MotionSegment& seg : segs) {
-      if (seg.kind != MotionSegment::Kind::kDrive) continue;
-      if (!stop_at_collisions) {
-        checkFootprint(world, spot, seg, step_no);
-      } else if (truncateAtCollision(world, spot, &seg)) {
-        blocked = true;
-        ++r.collisions;
-      }
-    }
-    for (const MotionSegment& seg : segs) {
-      if (stop) break;
+    for (const MotionSegment& seg : segmentsFor(*command, step_no, &blocked)) {
+      if (stop_) break;
       if (seg.kind == MotionSegment::Kind::kHold) {
-        ++r.n_post;
-        r.postures.push_back({t, seg.from});
+        ++r_.metrics.n_post;
+        r_.outputs.postures.push_back({t_, seg.from});
       }
-      run(seg);
+      advance(seg);
     }
   }
-  r.events = source.events();
-  r.planner_cycle_ms = source.cycleTimesMs();
-  r.t_end_s = t;
+}
+
+MissionResult MissionRunner::finish() {
+  MissionMetrics& m = r_.metrics;
+  source_.missionEnded();
+  r_.outputs.events = source_.events();
+  r_.compute.planner_cycle_ms = source_.cycleTimesMs();
+  m.t_end_s = t_;
   // Metrics up to the effective terminal.
   bool finished = false;
-  r.t_eff_s = effectiveTerminal(r.timeseries, o.sample_period_s, o.coverage_goal, o.plateau_window_s,
-                                o.plateau_growth, &finished);
-  r.finished = finished;
-  if (!finished) r.t_eff_s = std::min(t, o.time_limit_s);
-  const size_t k = std::min(sampleIndex(r.t_eff_s, o.sample_period_s), r.timeseries.size() - 1);
-  r.c_o = r.timeseries[k].c_o;
-  r.c_s = r.timeseries[k].c_s;
-  r.l_eff_m = r.timeseries[k].dist_m;
-  r.n_post = r.timeseries[k].n_post;
-  r.auc_o_own = areaUnderCoverage(r.timeseries, r.t_eff_s);
-  r.vlm = source.vlm();
-  if (r.vlm) {  // tokens of the calls answered by t_eff
-    for (const auto& [ts, k_tokens] : r.vlm->tokens_k_at) {
-      if (ts <= r.t_eff_s + 1e-9) r.tokens_k = k_tokens;
+  m.t_eff_s = effectiveTerminal(m.timeseries, options_.sample_period_s, options_.coverage_goal,
+                                options_.plateau_window_s, options_.plateau_growth, &finished);
+  m.finished = finished;
+  if (!finished) m.t_eff_s = std::min(t_, options_.time_limit_s);
+  const size_t k = std::min(sampleIndex(m.t_eff_s, options_.sample_period_s), m.timeseries.size() - 1);
+  m.c_o = m.timeseries[k].c_o;
+  m.c_s = m.timeseries[k].c_s;
+  m.l_eff_m = m.timeseries[k].dist_m;
+  m.n_post = m.timeseries[k].n_post;
+  m.auc_o_own = areaUnderCoverage(m.timeseries, m.t_eff_s);
+  m.vlm = source_.vlm();
+  if (m.vlm) {  // tokens of the calls answered by t_eff
+    for (const auto& [ts, k_tokens] : m.vlm->tokens_k_at) {
+      if (ts <= m.t_eff_s + 1e-9) m.tokens_k = k_tokens;
     }
   }
-  for (size_t i = 0; i < truth.targets.size(); ++i) r.target_coverage.push_back(coverage.objectCoverage(i));
-  r.frames = frames;
-  r.fusion = mapper.fusionStats();
-  r.map = mapper.releaseMap();
-  r.objects = mapper.releaseObjects();
-  r.wall_s = since(wall0);
-  return r;
+  for (size_t i = 0; i < truth_.targets.size(); ++i) m.target_coverage.push_back(coverage_.objectCoverage(i));
+  m.fusion = mapper_.fusionStats();
+  r_.outputs.map = mapper_.releaseMap();
+  r_.outputs.objects = mapper_.releaseObjects();
+  r_.compute.wall_s = since(wall0_);
+  return std::move(r_);
+}
+
+MissionResult MissionRunner::run() {
+  commandLoop();
+  return finish();
+}
+
+}  // namespace
+
+MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const SpotParams& spot,
+                         robot::CommandSource& source, const MissionOptions& options, const MissionHooks& hooks) {
+  return MissionRunner(world, truth, spot, source, options, hooks).run();
 }
 
 }  // namespace pose::sim

@@ -39,69 +39,69 @@ CycleTimeStats cycleTimeStats(std::vector<double> ms) {
 
 std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
   nlohmann::ordered_json j;
-  j["scene"] = r.scene;
-  j["method"] = r.method;
-  j["seed"] = r.seed;
-  j["finished"] = r.finished;
-  j["end_reason"] = r.end_reason;
-  j["t_eff_s"] = r.t_eff_s;
-  j["l_eff_m"] = r.l_eff_m;
-  j["n_post"] = r.n_post;
-  j["c_o"] = r.c_o;
-  j["c_s"] = r.c_s;
-  j["tokens_k"] = r.tokens_k;
-  if (r.vlm) {
-    j["vlm"] = {{"provider", r.vlm->provider},
-                {"provider_is_model", r.vlm->provider_is_model},
-                {"note", r.vlm->provider_is_model ? "verdicts from a model"
+  j["scene"] = r.metrics.scene;
+  j["method"] = r.metrics.method;
+  j["seed"] = r.metrics.seed;
+  j["finished"] = r.metrics.finished;
+  j["end_reason"] = r.metrics.end_reason;
+  j["t_eff_s"] = r.metrics.t_eff_s;
+  j["l_eff_m"] = r.metrics.l_eff_m;
+  j["n_post"] = r.metrics.n_post;
+  j["c_o"] = r.metrics.c_o;
+  j["c_s"] = r.metrics.c_s;
+  j["tokens_k"] = r.metrics.tokens_k;
+  if (r.metrics.vlm) {
+    j["vlm"] = {{"provider", r.metrics.vlm->provider},
+                {"provider_is_model", r.metrics.vlm->provider_is_model},
+                {"note", r.metrics.vlm->provider_is_model ? "verdicts from a model"
                                                   : "verdicts from the offline rule-based provider, not a model"},
-                {"sessions", r.vlm->sessions},
-                {"consults", r.vlm->consults},
-                {"heartbeats", r.vlm->heartbeats},
-                {"arrivals", r.vlm->arrivals},
-                {"failed_calls", r.vlm->failures},
-                {"tokens_estimated", r.vlm->tokens_estimated},
-                {"tokens_k_total", r.vlm->tokens_k_at.empty() ? 0.0 : r.vlm->tokens_k_at.back().second}};
+                {"sessions", r.metrics.vlm->sessions},
+                {"consults", r.metrics.vlm->consults},
+                {"heartbeats", r.metrics.vlm->heartbeats},
+                {"arrivals", r.metrics.vlm->arrivals},
+                {"failed_calls", r.metrics.vlm->failures},
+                {"tokens_estimated", r.metrics.vlm->tokens_estimated},
+                {"tokens_k_total", r.metrics.vlm->tokens_k_at.empty() ? 0.0 : r.metrics.vlm->tokens_k_at.back().second}};
   }
-  j["auc_o_own"] = r.auc_o_own;
+  j["auc_o_own"] = r.metrics.auc_o_own;
   nlohmann::ordered_json targets = nlohmann::ordered_json::array();
   for (size_t i = 0; i < truth.targets.size(); ++i) {
     targets.push_back({{"name", truth.targets[i].name},
                        {"instance_id", truth.targets[i].instance_id},
                        {"surface_voxels", truth.targets[i].voxels.size()},
-                       {"coverage_at_end", i < r.target_coverage.size() ? r.target_coverage[i] : 0.0}});
+                       {"coverage_at_end", i < r.metrics.target_coverage.size() ? r.metrics.target_coverage[i] : 0.0}});
   }
   j["targets"] = targets;
   j["scene_volume_voxels"] = truth.scene_volume_voxels;
-  j["c_o_source"] = r.objects ? "object_models" : "occupancy_map";
-  const sensors::FusionStats& f = r.fusion;
-  j["fusion"] = {{"frames", r.frames},          {"points", f.points},
+  j["c_o_source"] = r.outputs.objects ? "object_models" : "occupancy_map";
+  const sensors::FusionStats& f = r.metrics.fusion;
+  j["fusion"] = {{"frames", r.metrics.frames},          {"points", f.points},
                  {"beyond_range", f.beyond_range}, {"not_imaged", f.not_imaged},
                  {"background", f.background},   {"ground", f.ground},
                  {"edge_rejected", f.edge_rejected},
                  {"accepted", f.accepted},       {"in_small_masks", f.in_small_masks},
                  {"masks", f.masks},             {"masks_unknown_class", f.masks_unknown_class},
                  {"masks_empty", f.masks_empty}, {"masks_few_points", f.masks_few_points},
-                 {"objects", r.objects ? r.objects->objects().size() : 0}};
-  const double sim_s = r.t_end_s;
-  j["compute"] = {{"wall_s", r.wall_s},
+                 {"objects", r.outputs.objects ? r.outputs.objects->objects().size() : 0}};
+  const double sim_s = r.metrics.t_end_s;
+  j["compute"] = {{"wall_s", r.compute.wall_s},
                   {"sim_s", sim_s},
-                  {"speedup", r.wall_s > 0 ? sim_s / r.wall_s : 0.0},
-                  {"lidar_s", r.lidar_s},
-                  {"insert_s", r.insert_s},
-                  {"coverage_s", r.coverage_s},
-                  {"camera_s", r.camera_s},
-                  {"semantic_s", r.semantic_s},
-                  {"frames", r.frames},
-                  {"scans", r.scans},
-                  {"points", r.points}};
-  if (!r.planner_cycle_ms.empty()) {
-    const CycleTimeStats c = cycleTimeStats(r.planner_cycle_ms);
+                  {"speedup", r.compute.wall_s > 0 ? sim_s / r.compute.wall_s : 0.0},
+                  {"lidar_s", r.compute.lidar_s},
+                  {"insert_s", r.compute.insert_s},
+                  {"coverage_s", r.compute.coverage_s},
+                  {"camera_s", r.compute.camera_s},
+                  {"semantic_s", r.compute.semantic_s},
+                  {"frames", r.metrics.frames},
+                  {"scans", r.compute.scans},
+                  {"points", r.compute.points}};
+  if (!r.compute.planner_cycle_ms.empty()) {
+    const CycleTimeStats c = cycleTimeStats(r.compute.planner_cycle_ms);
     j["compute"]["planner"] = {{"cycles", c.cycles}, {"mean_ms", c.mean_ms}, {"p95_ms", c.p95_ms}, {"max_ms", c.max_ms}};
   }
-  j["collisions"] = r.collisions;
+  j["collisions"] = r.metrics.collisions;
   nlohmann::ordered_json series = nlohmann::ordered_json::array();
-  for (const TimeSample& s : r.timeseries) {
+  for (const TimeSample& s : r.metrics.timeseries) {
     series.push_back({{"t", s.t_s}, {"c_o", s.c_o}, {"c_s", s.c_s}, {"dist_m", s.dist_m}, {"n_post", s.n_post}});
   }
   j["timeseries"] = series;
@@ -114,7 +114,7 @@ void writeTopDownPng(const MissionResult& r, const SimWorld& world, const std::f
   const int h = static_cast<int>(std::ceil(world.spec.size_m.y() * px_per_m));
   // Per column: 0 unknown, 1 free, 2 occupied (in the obstacle band 0.1–2.5 m).
   cv::Mat state(h, w, CV_8UC1, cv::Scalar(0));
-  const map::OccupancyMap& m = *r.map;
+  const map::OccupancyMap& m = *r.outputs.map;
   auto pixel = [&](double x, double y) {
     return cv::Point(static_cast<int>(x * px_per_m), h - 1 - static_cast<int>(y * px_per_m));
   };
@@ -139,9 +139,9 @@ void writeTopDownPng(const MissionResult& r, const SimWorld& world, const std::f
                   std::max(1, static_cast<int>(px_per_m / 10)));
   }
   std::vector<cv::Point> path_px;
-  for (const SpotState& s : r.path) path_px.push_back(pixel(s.x_m, s.y_m));
+  for (const robot::BodyState& s : r.outputs.path) path_px.push_back(pixel(s.x_m, s.y_m));
   if (path_px.size() > 1) cv::polylines(img, path_px, false, cv::Scalar(200, 80, 0), 2, cv::LINE_AA);
-  for (const ExecutedPosture& p : r.postures) {
+  for (const ExecutedPosture& p : r.outputs.postures) {
     cv::drawMarker(img, pixel(p.state.x_m, p.state.y_m), cv::Scalar(0, 0, 230), cv::MARKER_STAR,
                    static_cast<int>(px_per_m * 1.2), 2, cv::LINE_AA);
   }
@@ -150,7 +150,7 @@ void writeTopDownPng(const MissionResult& r, const SimWorld& world, const std::f
 
 std::string trajectoryJson(const MissionResult& r, const SimWorld& world) {
   nlohmann::ordered_json j;
-  j["scene"] = r.scene;
+  j["scene"] = r.metrics.scene;
   j["size_m"] = {world.spec.size_m.x(), world.spec.size_m.y()};
   nlohmann::ordered_json objects = nlohmann::ordered_json::array();
   for (const ObjectSpec& o : world.spec.objects) {
@@ -166,10 +166,10 @@ std::string trajectoryJson(const MissionResult& r, const SimWorld& world) {
   }
   j["objects"] = objects;
   nlohmann::ordered_json path = nlohmann::ordered_json::array();
-  for (const SpotState& s : r.path) path.push_back({s.x_m, s.y_m});
+  for (const robot::BodyState& s : r.outputs.path) path.push_back({s.x_m, s.y_m});
   j["path"] = path;
   nlohmann::ordered_json postures = nlohmann::ordered_json::array();
-  for (const ExecutedPosture& p : r.postures) {
+  for (const ExecutedPosture& p : r.outputs.postures) {
     postures.push_back({{"t", p.t_s}, {"x", p.state.x_m}, {"y", p.state.y_m}, {"yaw", p.state.yaw_rad},
                         {"pitch", p.state.pitch_rad}, {"roll", p.state.roll_rad}});
   }
@@ -182,22 +182,22 @@ void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const Gr
   std::filesystem::create_directories(dir);
   std::ostringstream csv;
   csv << "t_s,c_o,c_s,dist_m,n_post\n";
-  for (const TimeSample& s : r.timeseries) {
+  for (const TimeSample& s : r.metrics.timeseries) {
     csv << s.t_s << ',' << s.c_o << ',' << s.c_s << ',' << s.dist_m << ',' << s.n_post << '\n';
   }
   writeText(dir / "timeseries.csv", csv.str());
   writeTopDownPng(r, world, dir / "topdown.png");
   writeText(dir / "trajectory.json", trajectoryJson(r, world));
-  if (r.objects) {
-    writeText(dir / "objects.json", semantic::objectsJson(*r.objects, world.class_names));
-    if (clouds) semantic::writeObjectClouds(*r.objects, dir / "objects");
+  if (r.outputs.objects) {
+    writeText(dir / "objects.json", semantic::objectsJson(*r.outputs.objects, world.class_names));
+    if (clouds) semantic::writeObjectClouds(*r.outputs.objects, dir / "objects");
   }
-  if (clouds) map::writeVoxelsPly(*r.map, map::VoxelState::kOccupied, dir / "occupied_voxels.ply");
-  if (!r.events.empty()) {
+  if (clouds) map::writeVoxelsPly(*r.outputs.map, map::VoxelState::kOccupied, dir / "occupied_voxels.ply");
+  if (!r.outputs.events.empty()) {
     std::ostringstream log;
     log.setf(std::ios::fixed);
     log.precision(1);
-    for (const auto& [t, text] : r.events) log << t << " s  " << text << '\n';
+    for (const auto& [t, text] : r.outputs.events) log << t << " s  " << text << '\n';
     writeText(dir / "events.log", log.str());
   }
   // Last: a folder with metrics.json is a complete run (the benchmark suite resumes on it).

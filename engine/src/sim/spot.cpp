@@ -7,17 +7,6 @@
 
 namespace pose::sim {
 
-SpotParams SpotParams::forProfile(const std::string& profile) {
-  SpotParams p;
-  if (profile == "sim") return p;
-  if (profile == "real") {
-    p.speed_mps = 0.8;
-    p.turn_rate_radps = 0.5;
-    return p;
-  }
-  throw InvalidArgument("SpotParams: unknown profile '" + profile + "' (sim or real)");
-}
-
 void SpotParams::validate() const {
   requireArgument(speed_mps > 0, "SpotParams", "speed_mps", speed_mps, "must be > 0");
   requireArgument(turn_rate_radps > 0, "SpotParams", "turn_rate_radps", turn_rate_radps, "must be > 0");
@@ -30,19 +19,19 @@ void SpotParams::validate() const {
   requireArgument(posture_hold_s >= 0, "SpotParams", "posture_hold_s", posture_hold_s, "must be >= 0");
 }
 
-Isometry3d SpotState::bodyPose(const SpotParams& p) const {
-  return isometryFromYawPitchRoll(Vector3d(x_m, y_m, p.body_height_m), yaw_rad, pitch_rad, roll_rad);
+Isometry3d bodyPose(const robot::BodyState& s, const SpotParams& p) {
+  return isometryFromYawPitchRoll(Vector3d(s.x_m, s.y_m, p.body_height_m), s.yaw_rad, s.pitch_rad, s.roll_rad);
 }
-Isometry3d SpotState::lidarPose(const SpotParams& p) const {
-  return bodyPose(p) * Eigen::Translation3d(p.lidar_offset_B);
+Isometry3d lidarPose(const robot::BodyState& s, const SpotParams& p) {
+  return bodyPose(s, p) * Eigen::Translation3d(p.lidar_offset_B);
 }
-Isometry3d SpotState::cameraPose(const SpotParams& p) const {
-  return bodyPose(p) * Eigen::Translation3d(p.camera_offset_B);
+Isometry3d cameraPose(const robot::BodyState& s, const SpotParams& p) {
+  return bodyPose(s, p) * Eigen::Translation3d(p.camera_offset_B);
 }
 
-SpotState MotionSegment::at(double t_s) const {
+robot::BodyState MotionSegment::at(double t_s) const {
   const double s = duration_s <= 0.0 ? 1.0 : std::clamp(t_s / duration_s, 0.0, 1.0);
-  SpotState st;
+  robot::BodyState st;
   st.x_m = from.x_m + s * (to.x_m - from.x_m);
   st.y_m = from.y_m + s * (to.y_m - from.y_m);
   st.yaw_rad = wrapAngle(from.yaw_rad + s * wrapAngle(to.yaw_rad - from.yaw_rad));
@@ -53,22 +42,22 @@ SpotState MotionSegment::at(double t_s) const {
 
 SpotKinematics::SpotKinematics(const SpotParams& params) : params_(params) { params_.validate(); }
 
-std::vector<MotionSegment> SpotKinematics::turnTo(const SpotState& from, double yaw_rad) const {
+std::vector<MotionSegment> SpotKinematics::turnTo(const robot::BodyState& from, double yaw_rad) const {
   const double delta = wrapAngle(yaw_rad - from.yaw_rad);
   if (std::abs(delta) < 1e-12) return {};
-  SpotState to = from;
+  robot::BodyState to = from;
   to.yaw_rad = wrapAngle(yaw_rad);
   return {{MotionSegment::Kind::kTurn, from, to, std::abs(delta) / params_.turn_rate_radps}};
 }
 
-std::vector<MotionSegment> SpotKinematics::driveTo(const SpotState& from, double x_m, double y_m,
+std::vector<MotionSegment> SpotKinematics::driveTo(const robot::BodyState& from, double x_m, double y_m,
                                                    bool reverse) const {
   const double dx = x_m - from.x_m, dy = y_m - from.y_m;
   const double length = std::hypot(dx, dy);
   if (length < 1e-9) return {};
   std::vector<MotionSegment> out = turnTo(from, std::atan2(dy, dx) + (reverse ? kPi : 0.0));
-  SpotState start = out.empty() ? from : out.back().to;
-  SpotState end = start;
+  robot::BodyState start = out.empty() ? from : out.back().to;
+  robot::BodyState end = start;
   end.x_m = x_m;
   end.y_m = y_m;
   out.push_back({MotionSegment::Kind::kDrive, start, end, length / params_.speed_mps});
@@ -86,12 +75,12 @@ void SpotKinematics::checkPosture(double pitch_rad, double roll_rad) const {
   }
 }
 
-std::vector<MotionSegment> SpotKinematics::observe(const SpotState& from, double pitch_rad, double roll_rad,
+std::vector<MotionSegment> SpotKinematics::observe(const robot::BodyState& from, double pitch_rad, double roll_rad,
                                                    double hold_s) const {
   checkPosture(pitch_rad, roll_rad);
   requireArgument(hold_s >= 0.0 && std::isfinite(hold_s), "observe", "hold_s", hold_s, "must be >= 0");
-  auto change = [&](const SpotState& a, double pitch, double roll) {
-    SpotState b = a;
+  auto change = [&](const robot::BodyState& a, double pitch, double roll) {
+    robot::BodyState b = a;
     b.pitch_rad = pitch;
     b.roll_rad = roll;
     const double t = std::max(std::abs(pitch - a.pitch_rad) / params_.pitch_rate_radps,

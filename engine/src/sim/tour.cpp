@@ -7,10 +7,11 @@
 #include <sstream>
 
 #include "pose/core/error.hpp"
+#include "pose/core/types.hpp"
 
 namespace pose::sim {
 
-std::vector<TourStep> parseTour(const std::string& yaml_text, const std::string& source) {
+std::vector<robot::Command> parseTour(const std::string& yaml_text, const std::string& source) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -20,7 +21,7 @@ std::vector<TourStep> parseTour(const std::string& yaml_text, const std::string&
   if (!root.IsMap() || !root["steps"] || !root["steps"].IsSequence()) {
     throw FormatError(source + ": a tour file needs a 'steps' list");
   }
-  std::vector<TourStep> steps;
+  std::vector<robot::Command> steps;
   const YAML::Node list = root["steps"];
   for (size_t i = 0; i < list.size(); ++i) {
     const YAML::Node n = list[i];
@@ -38,14 +39,14 @@ std::vector<TourStep> parseTour(const std::string& yaml_text, const std::string&
       return d;
     };
     if (!n.IsMap() || n.size() != 1) fail("must be exactly one of move, turn_deg, observe");
-    TourStep s;
+    robot::Command s;
     if (n["move"]) {
       if (!n["move"].IsSequence() || n["move"].size() != 2) fail("'move' must be [x, y]");
-      s.kind = TourStep::Kind::kMove;
+      s.kind = robot::Command::Kind::kMove;
       s.x_m = num(n["move"][0], "move");
       s.y_m = num(n["move"][1], "move");
     } else if (n["turn_deg"]) {
-      s.kind = TourStep::Kind::kTurn;
+      s.kind = robot::Command::Kind::kTurn;
       s.yaw_rad = num(n["turn_deg"], "turn_deg") * kDegToRad;
     } else if (n["observe"]) {
       const YAML::Node o = n["observe"];
@@ -54,7 +55,8 @@ std::vector<TourStep> parseTour(const std::string& yaml_text, const std::string&
         const std::string k = kv.first.as<std::string>();
         if (k != "pitch_deg" && k != "roll_deg" && k != "hold_s") fail("observe: unknown key '" + k + "'");
       }
-      s.kind = TourStep::Kind::kObserve;
+      s.kind = robot::Command::Kind::kObserve;
+      s.hold_s = 1.0;  // the tour format's default dwell
       if (o["pitch_deg"]) s.pitch_rad = num(o["pitch_deg"], "pitch_deg") * kDegToRad;
       if (o["roll_deg"]) s.roll_rad = num(o["roll_deg"], "roll_deg") * kDegToRad;
       if (o["hold_s"]) s.hold_s = num(o["hold_s"], "hold_s");
@@ -67,7 +69,7 @@ std::vector<TourStep> parseTour(const std::string& yaml_text, const std::string&
   return steps;
 }
 
-std::vector<TourStep> loadTourFile(const std::string& path) {
+std::vector<robot::Command> loadTourFile(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw IoError("cannot open tour file '" + path + "'");
   std::ostringstream text;

@@ -48,10 +48,10 @@ class FrameMapper {
   const std::vector<uint64_t>& insertScan(const Vector3d& origin_W, std::span<const Vector3f> points_W);
 
   /// Fuses a camera frame (`rgb` CV_8UC3, `instance` CV_32SC1 of the camera's size) with
-  /// the scan taken with it. Only with semantic mapping; throws InvalidArgument otherwise
-  /// or when the images do not match the camera.
-  FusedFrame fuseFrame(const sensors::LidarScan& scan, const cv::Mat& rgb, const cv::Mat& instance,
-                       const Isometry3d& T_W_C, const std::vector<sensors::MaskInfo>& masks, double t_s);
+  /// the returns of the scan taken with it (world frame). Only with semantic mapping;
+  /// throws InvalidArgument otherwise or when the images do not match the camera.
+  FusedFrame fuseFrame(std::span<const Vector3f> points_W, const cv::Mat& rgb, const cv::Mat& instance,
+                       const Isometry3d& T_W_C, const std::vector<robot::MaskInfo>& masks, double t_s);
 
   /// Blocks touched by scans since the previous call, ascending (what the planner's view
   /// calls touched_blocks).

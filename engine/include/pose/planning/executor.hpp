@@ -25,22 +25,9 @@
 #include <opencv2/core.hpp>
 
 #include "pose/planning/exploration_planner.hpp"
+#include "pose/robot/command.hpp"
 
 namespace pose::planning {
-
-struct RobotCommand {
-  enum class Kind : uint8_t {
-    kMove,      ///< turn to face (x, y), then walk there
-    kMoveBack,  ///< walk backwards to (x, y), keeping the body facing away from it
-    kTurn,      ///< turn in place to yaw
-    kCapture,   ///< level observation: one scan and one camera frame, no posture
-    kObserve,   ///< tilt to (pitch, roll), hold, return level: a posture (counts in N_post)
-    kWait,      ///< stand still for hold_s (waiting on a reply), sensors running
-  };
-  Kind kind = Kind::kMove;
-  double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;
-  double pitch_rad = 0.0, roll_rad = 0.0, hold_s = 0.0;  ///< kObserve; kWait: hold_s only
-};
 
 /// What an arrival advisor is told at a semantic viewpoint (vlm-at-arrival).
 struct ArrivalQuery {
@@ -103,7 +90,7 @@ class Executor {
   Executor(const PlannerConfig& config, const RobotModel& robot, const ExecutorOptions& options = {});
 
   /// The next command, or nothing once the executor is done (see endReason()).
-  std::optional<RobotCommand> next(const ExecutorInput& in);
+  std::optional<robot::Command> next(const ExecutorInput& in);
 
   State state() const { return state_; }
   /// "exploration_complete" or "stuck" once done; empty before.
@@ -124,12 +111,12 @@ class Executor {
 
  private:
   bool replan(const ExecutorInput& in, const std::string& why);
-  std::optional<RobotCommand> finish(const ExecutorInput& in, const std::string& reason, const std::string& text);
+  std::optional<robot::Command> finish(const ExecutorInput& in, const std::string& reason, const std::string& text);
   void log(double t_s, const std::string& text);
-  std::optional<RobotCommand> recover(const ExecutorInput& in);
-  std::optional<RobotCommand> observeSemantic(const ExecutorInput& in);
+  std::optional<robot::Command> recover(const ExecutorInput& in);
+  std::optional<robot::Command> observeSemantic(const ExecutorInput& in);
   /// A Move towards w, at most max_leg_m long.
-  RobotCommand legTowards(const Vector2d& from, const Vector2d& w) const;
+  robot::Command legTowards(const Vector2d& from, const Vector2d& w) const;
 
   /// The observation chosen on arrival at a semantic viewpoint: heading, then posture.
   struct PendingObservation {
@@ -139,12 +126,12 @@ class Executor {
     bool ask = false, captured = false, asked = false;
     std::vector<std::pair<double, double>> queue;
   };
-  std::optional<RobotCommand> adviseAndObserve(const ExecutorInput& in);
+  std::optional<robot::Command> adviseAndObserve(const ExecutorInput& in);
   void completeObservation(const ExecutorInput& in);
   /// Eq. (4) over the grid at the robot's position, facing the target viewpoint's yaw.
   PostureGains postureGainsHere(const ExecutorInput& in, const semantic::ObjectModel& object) const;
   /// A kObserve at (pitch, roll) where the robot stands; counts it in postures().
-  RobotCommand postureCommand(const ExecutorInput& in, double pitch_rad, double roll_rad);
+  robot::Command postureCommand(const ExecutorInput& in, double pitch_rad, double roll_rad);
   ArrivalAdvisor* advisor_ = nullptr;
   std::optional<PendingObservation> pending_;
   ExplorationPlanner planner_;

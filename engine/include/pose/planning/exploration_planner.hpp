@@ -128,6 +128,13 @@ class ExplorationPlanner {
 
  private:
   std::vector<int> warmStart(const std::vector<Viewpoint>& nodes) const;
+  /// The exploration viewpoints of this cycle as tour nodes (excluded places dropped).
+  std::vector<Viewpoint> explorationNodes(const std::vector<ExplorationViewpoint>& evs) const;
+  /// The semantic viewpoints of this cycle as tour nodes: per target object the pruner's
+  /// keep set or the best candidate per open sector, nearest first, at most
+  /// max_semantic_viewpoints. Sets candidates_.
+  std::vector<Viewpoint> semanticNodes(const map::OccupancyMap& map, const semantic::ObjectMap* objects,
+                                       const Vector2d& robot_W, double t_s);
 
   PlannerConfig config_;
   RobotModel robot_;

@@ -8,7 +8,11 @@
 /// the band is occupied, else Free if any is free, else Unknown. The floor is the plane
 /// z = 0 (all built-in scenes are flat). Updates are incremental: update() recomputes only
 /// the cells under the map blocks a scan touched; the clearance field (cv::distanceTransform,
-/// ~1 ms on the largest scene) is recomputed lazily when a cell changed.
+/// ~1 ms on the largest scene) is recomputed at the end of the update that moved an
+/// obstacle cell.
+///
+/// Thread-safety: updates are not thread-safe; the const accessors write nothing, so any
+/// number of threads may read a grid that nobody updates.
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -85,13 +89,14 @@ class TraversabilityGrid {
 
  private:
   void recomputeCell(const map::OccupancyMap& map, map::OccupancyMap::ConstAccessor& acc, int cx, int cy);
-  void refreshClearance() const;
+  /// Recomputes the clearance field when an update moved an obstacle cell.
+  void refreshClearance();
 
   TraversabilityOptions options_;
   int width_ = 0, height_ = 0;
   std::vector<uint8_t> state_;
-  mutable std::vector<float> clearance_;  // metres; lazily refreshed
-  mutable bool clearance_dirty_ = true;
+  std::vector<float> clearance_;  // metres; refreshed by every update that moved an obstacle
+  bool clearance_dirty_ = true;
   uint64_t version_ = 0;
   size_t last_changed_ = 0;
 };

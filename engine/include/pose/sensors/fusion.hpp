@@ -8,22 +8,16 @@
 /// tolerance, or farther than the mask's median range by more than the object's own spread,
 /// is background seen past the object's silhouette.
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "pose/robot/detection_mask.hpp"
 #include "pose/sensors/lidar_model.hpp"
 #include "pose/sensors/omni_camera.hpp"
 
 namespace pose::sensors {
-
-/// One instance mask of a frame: the id its pixels carry in the instance image, its class
-/// and the detector's score (1 for ground truth).
-struct MaskInfo {
-  int32_t mask_id = 0;
-  uint16_t class_id = 0;
-  float score = 1.0f;
-};
 
 struct FusionOptions {
   double detection_range_m = 6.0;  ///< d_max (paper: 6.0 m sim, 3.5 m real)
@@ -69,17 +63,20 @@ struct FusionResult {
   cv::Mat lidar_depth;  ///< CV_32FC1, range from the camera of the nearest return per pixel; +inf where none
 };
 
-/// Fuses one scan with one frame. `instance` is the frame's CV_32SC1 mask-id image (0 =
-/// no mask), T_W_C the camera pose (in the model's own frame convention). Throws
-/// InvalidArgument if the image size does not match the camera model or the image type is
-/// not CV_32SC1 (the frame is refused whole; nothing is half-fused).
-FusionResult fuseScan(const LidarScan& scan, const CameraModel& camera, const cv::Mat& instance,
-                      const Isometry3d& T_W_C, const std::vector<MaskInfo>& masks, const FusionOptions& options);
+/// Fuses one scan (its returns in the world frame) with one frame, in five stages: the
+/// masks' detections, projection into the frame (registered depth image), the window depth
+/// test, the per-mask median depth gate, and dropping masks with too few points.
+/// `instance` is the frame's CV_32SC1 mask-id image (0 = no mask), T_W_C the camera pose
+/// (in the model's own frame convention). Throws InvalidArgument if the image size does
+/// not match the camera model or the image type is not CV_32SC1 (the frame is refused
+/// whole; nothing is half-fused).
+FusionResult fuseScan(std::span<const Vector3f> points_W, const CameraModel& camera, const cv::Mat& instance,
+                      const Isometry3d& T_W_C, const std::vector<robot::MaskInfo>& masks, const FusionOptions& options);
 
 /// The masks of a ground-truth instance image: every non-zero id, with the class looked up
 /// by `class_of(id)` (the simulator's scene table).
 template <typename ClassOf>
-std::vector<MaskInfo> masksFromInstanceImage(const cv::Mat& instance, ClassOf&& class_of) {
+std::vector<robot::MaskInfo> masksFromInstanceImage(const cv::Mat& instance, ClassOf&& class_of) {
   std::vector<int32_t> ids;
   for (int v = 0; v < instance.rows; ++v)
     for (int u = 0; u < instance.cols; ++u) {
@@ -88,7 +85,7 @@ std::vector<MaskInfo> masksFromInstanceImage(const cv::Mat& instance, ClassOf&& 
     }
   std::sort(ids.begin(), ids.end());
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  std::vector<MaskInfo> out;
+  std::vector<robot::MaskInfo> out;
   for (int32_t id : ids) out.push_back({id, class_of(id), 1.0f});
   return out;
 }

@@ -10,13 +10,16 @@
 /// C_s is already past the goal: then the robot stands still for one window and the rule
 /// decides. All reported metrics use data
 /// up to t_eff.
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pose/map/occupancy_map.hpp"
+#include "pose/robot/command_source.hpp"
 #include "pose/sensors/lidar_model.hpp"
 #include "pose/sensors/fusion.hpp"
 #include "pose/sensors/omni_camera.hpp"
@@ -67,10 +70,12 @@ struct TimeSample {
 
 struct ExecutedPosture {
   double t_s;
-  SpotState state;  ///< base pose and the held posture
+  robot::BodyState state;  ///< base pose and the held posture
 };
 
-struct MissionResult {
+/// The metrics contract of a run (DESIGN.md §6): everything metrics.json holds outside its
+/// compute block. A pure function of (scene, method, parameters, seed).
+struct MissionMetrics {
   std::string scene, method;
   uint64_t seed = 0;
   bool finished = false;   ///< the termination rule fired
@@ -81,28 +86,41 @@ struct MissionResult {
   double t_eff_s = 0.0, l_eff_m = 0.0, c_o = 0.0, c_s = 0.0, auc_o_own = 0.0;
   int n_post = 0;
   double tokens_k = 0.0;   ///< VLM tokens (thousands) of the calls answered by t_eff
-  std::optional<VlmReport> vlm;  ///< the source's VLM use (null: it uses none)
-  std::vector<TimeSample> timeseries;  ///< up to t_end
-  std::vector<SpotState> path;         ///< state at every scan
-  std::vector<ExecutedPosture> postures;
-  std::vector<double> target_coverage; ///< per target when the loop stopped (truth.targets order)
-  // Compute figures (wall clock; not part of the determinism contract).
-  std::vector<std::pair<double, std::string>> events;  ///< the source's log (events.log)
-  std::vector<double> planner_cycle_ms;                ///< wall clock per planning cycle
-  size_t collisions = 0;                               ///< drives cut short (planners only)
+  std::optional<robot::VlmReport> vlm;  ///< the source's VLM use (null: it uses none)
+  std::vector<TimeSample> timeseries;   ///< up to t_end
+  std::vector<double> target_coverage;  ///< per target when the loop stopped (truth.targets order)
+  size_t collisions = 0;                ///< drives cut short (planners only)
+  sensors::FusionStats fusion;          ///< summed over all frames
+  size_t frames = 0;                    ///< camera frames rendered
+};
+
+/// Wall-clock figures of a run (metrics.json "compute"): not part of the determinism contract.
+struct ComputeTimings {
   double wall_s = 0.0, lidar_s = 0.0, insert_s = 0.0, coverage_s = 0.0, camera_s = 0.0, semantic_s = 0.0;
   size_t scans = 0, points = 0;
+  std::vector<double> planner_cycle_ms;  ///< wall clock per planning cycle
+};
+
+/// What a run leaves besides its metrics: the trajectory, the source's log and the maps.
+struct MissionOutputs {
+  std::vector<robot::BodyState> path;                  ///< state at every scan
+  std::vector<ExecutedPosture> postures;
+  std::vector<std::pair<double, std::string>> events;  ///< the source's log (events.log)
   std::unique_ptr<map::OccupancyMap> map;
-  std::unique_ptr<semantic::ObjectMap> objects;  ///< null without semantic mapping
-  sensors::FusionStats fusion;                   ///< summed over all frames
-  size_t frames = 0;
+  std::unique_ptr<semantic::ObjectMap> objects;        ///< null without semantic mapping
+};
+
+struct MissionResult {
+  MissionMetrics metrics;
+  ComputeTimings compute;
+  MissionOutputs outputs;
 };
 
 /// Called after every metrics sample (progress display).
 using ProgressFn = std::function<void(const TimeSample&, double wall_s)>;
 
 /// Called after every scan is inserted, with the map as it now is.
-using ScanFn = std::function<void(const map::OccupancyMap&, const SpotState&)>;
+using ScanFn = std::function<void(const map::OccupancyMap&, const robot::BodyState&)>;
 /// Called with the panorama rendered at each posture observation (k = 0, 1, ...).
 using ObservationFn = std::function<void(const sensors::CameraFrame&, int k)>;
 /// Called after each camera frame was fused, with the object models as they now are.
@@ -113,10 +131,10 @@ using ObjectsFn = std::function<void(const semantic::ObjectMap&, const sensors::
 /// mapping). What a robot streams to the planning server.
 struct SensorFrameView {
   double t_s;
-  const SpotState& state;
+  const robot::BodyState& state;
   const sensors::LidarScan& scan;
   const sensors::CameraFrame* camera = nullptr;
-  const std::vector<sensors::MaskInfo>* masks = nullptr;
+  const std::vector<robot::MaskInfo>* masks = nullptr;
 };
 /// Called after each frame was mapped, before the tour source is asked again.
 using FrameFn = std::function<void(const SensorFrameView&)>;
@@ -131,10 +149,14 @@ struct MissionHooks {
 };
 
 /// The start pose of a mission with these options (see start_jitter_m).
-SpotState startState(const SimWorld& world, const SpotParams& spot, const MissionOptions& options);
+robot::BodyState startState(const SimWorld& world, const SpotParams& spot, const MissionOptions& options);
 
+/// Runs a mission: `source` decides each command, the simulated Spot executes it, and
+/// scans, camera frames and metrics samples happen on simulated time. Throws
+/// InvalidArgument for bad options (naming the field) and for a scripted step that drives
+/// into the scene.
 MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const SpotParams& spot,
-                         TourSource& source, const MissionOptions& options, const MissionHooks& hooks = {});
+                         robot::CommandSource& source, const MissionOptions& options, const MissionHooks& hooks = {});
 
 /// Effective terminal of a C_s series per the contract rule; sets *finished. The series
 /// must be sampled every `period_s` from t = 0.

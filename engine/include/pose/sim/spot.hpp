@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "pose/core/rotation.hpp"
+#include "pose/robot/body_state.hpp"
 #include "pose/core/types.hpp"
 #include "pose/raycast/mesh_scene.hpp"
 
@@ -15,6 +16,8 @@ namespace pose::sim {
 /// Robot parameters. Paper values: u, ω (Table "Summary of Key Parameters"), θ_max = 30°,
 /// φ_max = 20°. Ours (not in the paper): posture rates, hold time, body height and mounts,
 /// chosen from Spot's published dimensions (body 1.1 × 0.5 m, standing height 0.52 m).
+/// The defaults are the `sim` profile's; a mission's come from its parameter profile
+/// (methods::Profile::spot, engine/profiles/*.yaml).
 struct SpotParams {
   double speed_mps = 1.2;
   double turn_rate_radps = 0.6;
@@ -29,29 +32,24 @@ struct SpotParams {
   double footprint_length_m = 1.1;
   double footprint_width_m = 0.5;
 
-  /// The `sim` or `real` profile (DESIGN.md §4). Throws InvalidArgument for another name.
-  static SpotParams forProfile(const std::string& profile);
   /// Throws InvalidArgument naming the first non-positive rate or limit.
   void validate() const;
 };
 
-/// Base pose and body posture. Angles in radians; θ < 0 pitches the nose up.
-struct SpotState {
-  double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0, pitch_rad = 0.0, roll_rad = 0.0;
-  /// Body-to-world transform: translation (x, y, body height), rotation R(ψ, θ, φ).
-  Isometry3d bodyPose(const SpotParams& p) const;
-  Isometry3d lidarPose(const SpotParams& p) const;
-  Isometry3d cameraPose(const SpotParams& p) const;
-};
+/// Body-to-world transform of Spot in state s: translation (x, y, body height), rotation
+/// R(ψ, θ, φ); the LiDAR and camera poses add their mounts.
+Isometry3d bodyPose(const robot::BodyState& s, const SpotParams& p);
+Isometry3d lidarPose(const robot::BodyState& s, const SpotParams& p);
+Isometry3d cameraPose(const robot::BodyState& s, const SpotParams& p);
 
 /// One motion segment; the state changes linearly from `from` to `to` over `duration_s`
 /// (yaw along the shorter way round).
 struct MotionSegment {
   enum class Kind { kTurn, kDrive, kPosture, kHold };
   Kind kind = Kind::kHold;
-  SpotState from, to;
+  robot::BodyState from, to;
   double duration_s = 0.0;
-  SpotState at(double t_s) const;  ///< state t_s into the segment (clamped)
+  robot::BodyState at(double t_s) const;  ///< state t_s into the segment (clamped)
   double distance_m() const { return std::hypot(to.x_m - from.x_m, to.y_m - from.y_m); }
 };
 
@@ -64,12 +62,12 @@ class SpotKinematics {
 
   /// Turn in place to face (x, y), then drive there; with `reverse`, turn to face away and
   /// walk backwards. Nothing for a zero-length leg.
-  std::vector<MotionSegment> driveTo(const SpotState& from, double x_m, double y_m, bool reverse = false) const;
+  std::vector<MotionSegment> driveTo(const robot::BodyState& from, double x_m, double y_m, bool reverse = false) const;
   /// Turn in place to yaw ψ.
-  std::vector<MotionSegment> turnTo(const SpotState& from, double yaw_rad) const;
+  std::vector<MotionSegment> turnTo(const robot::BodyState& from, double yaw_rad) const;
   /// Posture observation: tilt to (θ, φ), hold, return level. Throws InvalidArgument if the
   /// posture exceeds θ_max / φ_max.
-  std::vector<MotionSegment> observe(const SpotState& from, double pitch_rad, double roll_rad,
+  std::vector<MotionSegment> observe(const robot::BodyState& from, double pitch_rad, double roll_rad,
                                      double hold_s) const;
   void checkPosture(double pitch_rad, double roll_rad) const;
 

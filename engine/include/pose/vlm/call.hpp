@@ -99,6 +99,11 @@ struct Reply {
   std::string provider;    ///< who answered
 };
 
+/// Thread-safety (contract for every implementation): complete() may be called from
+/// several threads at once — the sessions' calls run on worker threads in wall-clock mode
+/// (std::async) — so an implementation guards any state it keeps; name() and isModel() are
+/// const and write nothing. The offline rules keep no state, the HTTP client opens one
+/// libcurl handle per call, and the record/replay cache locks its table and file.
 class Provider {
  public:
   virtual ~Provider() = default;

@@ -1,20 +1,22 @@
-#include "pose/methods/methods.hpp"
+#include "pose/methods/planner_tour.hpp"
 
 #include <algorithm>
+
+#include "pose/sensors/omni_camera.hpp"
 
 #include "pose/core/error.hpp"
 
 namespace pose::methods {
 
-std::vector<std::string> plannerMethods() {
-  return {"sedem", "sedem-5dof", "vlm-at-arrival", "pose", "pose-wo-vp", "pose-wo-ps", "pose-wo-aa"};
+MissionBrief MissionBrief::fromWorld(const sim::SimWorld& world) {
+  return fromWorld(world, builtinProfile(world.spec.profile));
 }
 
-MissionBrief MissionBrief::fromWorld(const sim::SimWorld& world) {
+MissionBrief MissionBrief::fromWorld(const sim::SimWorld& world, const Profile& profile) {
   MissionBrief b;
   b.bounds_W = world.spec.bounds();
   b.class_names = world.class_names;
-  b.profile = world.spec.profile;
+  b.profile = profile;
   for (const sim::ObjectSpec& o : world.spec.objects) {
     if (!o.target) continue;
     const uint16_t id = world.classId(o.semantic_class);
@@ -31,47 +33,24 @@ planning::PlannerConfig plannerConfig(const std::string& method, const sim::SimW
 }
 
 planning::PlannerConfig plannerConfig(const std::string& method, const MissionBrief& brief, uint64_t seed) {
-  const std::vector<std::string> known = plannerMethods();
-  if (std::find(known.begin(), known.end(), method) == known.end()) {
-    std::string list;
-    for (const std::string& m : known) list += (list.empty() ? "" : ", ") + m;
-    throw InvalidArgument("method '" + method + "' is not available (planner methods: " + list + ", or scripted)");
-  }
-  planning::PlannerConfig c;
-  c.method = method;
-  c.seed = seed;
-  if (brief.profile != "sim" && brief.profile != "real") {
-    throw InvalidArgument("profile '" + brief.profile + "' is not known (sim or real)");
-  }
+  const MethodSpec& spec = methodSpec(method);  // throws for an unknown name
   for (const uint16_t id : brief.target_classes) {
     if (id >= brief.class_names.size()) {
       throw InvalidArgument("target class id " + std::to_string(id) + " is not among the " +
                             std::to_string(brief.class_names.size()) + " class names");
     }
   }
+  planning::PlannerConfig c = brief.profile.planner;
+  c.method = spec.name;
+  c.seed = seed;
   c.bounds_W = brief.bounds_W;
   c.target_classes = brief.target_classes;
   std::sort(c.target_classes.begin(), c.target_classes.end());
-  if (brief.profile == "real") {  // DESIGN.md §4, real-robot column
-    c.semantic.standoffs_m = {1.2, 1.8, 2.4};
-    c.semantic.ray_range_m = 3.5;
-    c.gain.range_m = 3.5;
-    c.posture.range_m = 3.5;
-  }
   // The posture stage (POSE Sec. IV-B (c), IV-D); pruning is added by makePlannerTour.
-  if (method == "sedem-5dof") {
-    c.posture_mode = planning::PostureMode::kFacing;  // highest gain, box not inflated, face then tilt
-    c.posture.box_inflation_m = 0.0;
-  } else if (method == "pose-wo-aa" || method == "vlm-at-arrival") {
-    c.posture_mode = planning::PostureMode::kFacing;
-  } else if (method == "pose-wo-vp" || method == "pose") {
-    c.posture_mode = planning::PostureMode::kAimAligned;
-  }
+  c.posture_mode = spec.posture_mode;
+  if (!spec.inflate_box) c.posture.box_inflation_m = 0.0;
   return c;
 }
-
-bool usesPruning(const std::string& m) { return m == "pose" || m == "pose-wo-ps" || m == "pose-wo-aa"; }
-bool usesArrivalVlm(const std::string& m) { return m == "vlm-at-arrival"; }
 
 vlm::VlmConfig vlmConfig(const planning::PlannerConfig& c, const MissionBrief& brief, const planning::RobotModel& robot) {
   vlm::VlmConfig v;
@@ -84,13 +63,13 @@ vlm::VlmConfig vlmConfig(const planning::PlannerConfig& c, const MissionBrief& b
   v.geometry.camera_height_m = robot.camera_height_m;
   v.geometry.half_fov_rad = c.posture.half_fov_rad;
   v.geometry.ray_range_m = c.posture.range_m;
-  v.geometry.detection_range_m = brief.profile == "real" ? 3.5 : 6.0;  // d_max (DESIGN.md §4)
+  v.geometry.detection_range_m = brief.profile.detection_range_m;  // d_max
   v.geometry.pitches_rad = c.posture.pitches_rad;
   v.geometry.rolls_rad = c.posture.rolls_rad;
   v.geometry.standoffs_m = c.semantic.standoffs_m;
   v.geometry.panorama_width = c.semantic.panorama_width_px;
-  v.geometry.panorama_height = c.semantic.panorama_width_px / 2;
-  v.session.max_keep = brief.profile == "real" ? 5 : 3;
+  v.geometry.panorama_height = brief.profile.mapping.panorama_height;
+  v.session = brief.profile.vlm_session;
   return v;
 }
 
@@ -129,9 +108,9 @@ PlannerTour::PlannerTour(const planning::PlannerConfig& config, const planning::
 
 PlannerTour::~PlannerTour() = default;
 
-std::optional<sim::VlmReport> PlannerTour::vlm() const {
+std::optional<robot::VlmReport> PlannerTour::vlm() const {
   if (!sessions_ && !arrival_) return std::nullopt;
-  sim::VlmReport r;
+  robot::VlmReport r;
   r.provider = provider_->name();
   r.provider_is_model = provider_->isModel();
   const vlm::VlmSummary s = sessions_ ? sessions_->summary() : arrival_->summary();
@@ -145,7 +124,7 @@ std::optional<sim::VlmReport> PlannerTour::vlm() const {
   return r;
 }
 
-std::optional<sim::TourStep> PlannerTour::next(const sim::MissionView& view) {
+std::optional<robot::Command> PlannerTour::next(const robot::MissionView& view) {
   planning::ExecutorInput in;
   in.t_s = view.t_s;
   in.position_W = planning::Vector2d(view.state.x_m, view.state.y_m);
@@ -155,29 +134,7 @@ std::optional<sim::TourStep> PlannerTour::next(const sim::MissionView& view) {
   in.panorama = view.last_frame != nullptr ? &view.last_frame->rgb : nullptr;
   in.touched_blocks = view.touched_blocks;
   in.blocked = view.blocked;
-  const std::optional<planning::RobotCommand> cmd = executor_.next(in);
-  if (!cmd) return std::nullopt;
-  sim::TourStep step;
-  switch (cmd->kind) {
-    case planning::RobotCommand::Kind::kMove: step.kind = sim::TourStep::Kind::kMove; break;
-    case planning::RobotCommand::Kind::kMoveBack: step.kind = sim::TourStep::Kind::kMoveBack; break;
-    case planning::RobotCommand::Kind::kTurn: step.kind = sim::TourStep::Kind::kTurn; break;
-    case planning::RobotCommand::Kind::kCapture: step.kind = sim::TourStep::Kind::kCapture; break;
-    case planning::RobotCommand::Kind::kWait:
-      step.kind = sim::TourStep::Kind::kWait;
-      step.hold_s = cmd->hold_s;
-      break;
-    case planning::RobotCommand::Kind::kObserve:
-      step.kind = sim::TourStep::Kind::kObserve;
-      step.pitch_rad = cmd->pitch_rad;
-      step.roll_rad = cmd->roll_rad;
-      step.hold_s = cmd->hold_s;
-      break;
-  }
-  step.x_m = cmd->x_m;
-  step.y_m = cmd->y_m;
-  step.yaw_rad = cmd->yaw_rad;
-  return step;
+  return executor_.next(in);
 }
 
 std::string PlannerTour::endReason() const {
@@ -204,7 +161,8 @@ std::unique_ptr<PlannerTour> makePlannerTour(const std::string& method, const Mi
                                              bool use_environment) {
   const planning::PlannerConfig config = plannerConfig(method, brief, seed);
   const planning::RobotModel robot = robotModel(spot);
-  if (!usesPruning(method) && !usesArrivalVlm(method)) return std::make_unique<PlannerTour>(config, robot);
+  const MethodSpec& spec = methodSpec(method);
+  if (!spec.pruning && !spec.arrival_vlm) return std::make_unique<PlannerTour>(config, robot);
   const vlm::ProviderConfig pc = use_environment ? vlm::ProviderConfig::fromEnvironment(run.provider) : run.provider;
   vlm::VlmConfig v = vlmConfig(config, brief, robot);
   v.log_dir = run.out_dir;
@@ -213,7 +171,7 @@ std::unique_ptr<PlannerTour> makePlannerTour(const std::string& method, const Mi
   v.heartbeat_model = pc.heartbeat_model;
   v.max_completion_tokens = pc.max_completion_tokens;
   return std::make_unique<PlannerTour>(config, robot, planning::ExecutorOptions{}, v, vlm::makeProvider(pc),
-                                       usesPruning(method), usesArrivalVlm(method));
+                                       spec.pruning, spec.arrival_vlm);
 }
 
 }  // namespace pose::methods

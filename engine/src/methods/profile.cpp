@@ -1,0 +1,134 @@
+#include "pose/methods/profile.hpp"
+
+#include "pose/core/error.hpp"
+
+namespace pose::methods {
+namespace {
+
+Vector3d vector3(params::ParameterReader& p, const std::string& key) {
+  const std::vector<double> v = p.numbers(key);
+  if (v.size() != 3) throw InvalidArgument("parameter '" + key + "' (" + p.set().origin(key) + ") must be [x, y, z]");
+  return {v[0], v[1], v[2]};
+}
+
+double positive(params::ParameterReader& p, const std::string& key) {
+  const double v = p.number(key);
+  if (!(v > 0)) throw InvalidArgument("parameter '" + key + "' (" + p.set().origin(key) + ") must be > 0");
+  return v;
+}
+
+sim::SpotParams spotParams(params::ParameterReader& p) {
+  sim::SpotParams s;
+  s.speed_mps = p.number("robot.speed_mps");
+  s.turn_rate_radps = p.number("robot.turn_rate_radps");
+  s.pitch_max_rad = p.radian("robot.pitch_max_deg");
+  s.roll_max_rad = p.radian("robot.roll_max_deg");
+  s.pitch_rate_radps = p.radian("robot.pitch_rate_dps");
+  s.roll_rate_radps = p.radian("robot.roll_rate_dps");
+  s.posture_hold_s = p.number("robot.posture_hold_s");
+  s.body_height_m = p.number("robot.body_height_m");
+  s.lidar_offset_B = vector3(p, "robot.lidar_mount_m");
+  s.camera_offset_B = vector3(p, "robot.camera_mount_m");
+  s.footprint_length_m = positive(p, "robot.footprint_length_m");
+  s.footprint_width_m = positive(p, "robot.footprint_width_m");
+  s.validate();
+  return s;
+}
+
+}  // namespace
+
+Profile buildProfile(const params::ParameterSet& parameters) {
+  params::ParameterReader p(parameters);
+  Profile out;
+  out.name = parameters.name();
+  out.spot = spotParams(p);
+
+  // Shared by several modules: read once, set everywhere.
+  const double resolution_m = positive(p, "map.resolution_m");
+  const double rho_max_m = positive(p, "map.ray_range_m");
+  const double d_max_m = positive(p, "camera.detection_range_m");
+  const double half_fov_rad = positive(p, "lidar.fov_deg") / 2.0 * kDegToRad;
+  const int panorama_width = p.integer("camera.panorama_width_px");
+  const int panorama_height = p.integer("camera.panorama_height_px");
+  const int sectors = p.integer("semantic.sectors");
+  const double box_inflation_m = p.number("semantic.box_inflation_m");
+  out.detection_range_m = d_max_m;
+
+  sim::MissionOptions& m = out.mission;
+  m.time_limit_s = p.number("mission.time_limit_s");
+  m.scan_rate_hz = p.number("lidar.scan_rate_hz");
+  m.sample_period_s = p.number("mission.sample_period_s");
+  m.coverage_goal = p.number("mission.coverage_goal");
+  m.plateau_window_s = p.number("mission.plateau_window_s");
+  m.plateau_growth = p.number("mission.plateau_growth");
+  m.resolution_m = resolution_m;
+  m.ray_range_m = rho_max_m;
+  m.lidar.channels = p.integer("lidar.channels");
+  m.lidar.columns = p.integer("lidar.columns");
+  m.lidar.elevation_min_rad = -half_fov_rad;
+  m.lidar.elevation_max_rad = half_fov_rad;
+  m.lidar.range_noise_std_m = p.number("lidar.range_noise_std_m");
+  m.start_jitter_m = p.number("mission.start_jitter_m");
+  m.panorama_width = panorama_width;
+  m.panorama_height = panorama_height;
+  m.camera_period_s = p.number("camera.period_s");
+  m.fusion.detection_range_m = d_max_m;
+  m.object_map.resolution_m = resolution_m;
+  m.object_map.num_sectors = sectors;
+  m.object_map.box_inflation_m = box_inflation_m;
+
+  sim::GroundTruthOptions& g = out.ground_truth;
+  g.resolution_m = resolution_m;
+  g.ray_range_m = rho_max_m;
+  g.sweep_spacing_m = positive(p, "ground_truth.sweep_spacing_m");
+  g.sweep_lidar.channels = p.integer("ground_truth.sweep_channels");
+  g.sweep_lidar.columns = p.integer("ground_truth.sweep_columns");
+  g.sweep_lidar.elevation_min_rad = -half_fov_rad;
+  g.sweep_lidar.elevation_max_rad = half_fov_rad;
+
+  mapping::FrameMapperOptions& f = out.mapping;
+  f.resolution_m = resolution_m;
+  f.ray_range_m = rho_max_m;
+  f.panorama_width = panorama_width;
+  f.panorama_height = panorama_height;
+  f.fusion = m.fusion;
+  f.object_map = m.object_map;
+
+  planning::PlannerConfig& c = out.planner;
+  c.semantic.num_sectors = sectors;
+  c.semantic.standoffs_m = p.numbers("semantic.standoffs_m");
+  c.semantic.min_score_px2 = p.number("semantic.min_score_px2");
+  c.semantic.panorama_width_px = panorama_width;
+  c.semantic.ray_range_m = rho_max_m;
+  c.gain.range_m = rho_max_m;
+  c.gain.half_fov_rad = half_fov_rad;
+  c.exploration.gamma = p.number("exploration.gamma");
+  c.posture.pitches_rad = p.radians("posture.pitches_deg");
+  c.posture.rolls_rad = p.radians("posture.rolls_deg");
+  c.posture.half_fov_rad = half_fov_rad;
+  c.posture.azimuth_step_rad = 2.0 * kPi / p.integer("posture.lattice_columns");
+  c.posture.elevation_step_rad = 2.0 * half_fov_rad / (p.integer("posture.lattice_channels") - 1);
+  c.posture.range_m = rho_max_m;
+  c.posture.box_inflation_m = box_inflation_m;
+  c.yaw_step_rad = p.radian("posture.yaw_step_deg");
+
+  vlm::SessionOptions& v = out.vlm_session;
+  v.max_keep = p.integer("vlm.max_keep");
+  v.consult_period_s = p.number("vlm.consult_period_s");
+  v.ttl_s = p.number("vlm.ttl_s");
+  v.heartbeat_period_s = p.number("vlm.heartbeat_period_s");
+  v.drift_tolerance_m = p.number("vlm.drift_tolerance_m");
+  v.idle_periods = p.integer("vlm.idle_periods");
+  v.regrow_fraction = p.number("vlm.regrow_fraction");
+
+  if (const std::vector<std::string> unused = p.unread(); !unused.empty()) {
+    std::string list;
+    for (const std::string& k : unused) list += (list.empty() ? "" : ", ") + k + " (" + parameters.origin(k) + ")";
+    throw InvalidArgument("profile '" + parameters.name() + "' defines parameters nothing uses: " + list);
+  }
+  return out;
+}
+
+Profile builtinProfile(const std::string& name) { return buildProfile(params::ParameterSet::builtin(name)); }
+
+}  // namespace pose::methods

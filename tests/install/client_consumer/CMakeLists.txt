@@ -1,0 +1,10 @@
+# A robot program: only the robot-side client library (tests/install).
+cmake_minimum_required(VERSION 3.22)
+project(pose_client_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(pose REQUIRED COMPONENTS robot_client)
+if(TARGET pose::engine)
+  message(FATAL_ERROR "find_package(pose COMPONENTS robot_client) loaded the engine's targets")
+endif()
+add_executable(client_consumer main.cpp)
+target_link_libraries(client_consumer PRIVATE pose::robot_client)
