@@ -47,6 +47,8 @@ posture:
   pitches_deg: [-30, -15, 0, 15, 30]  # Θ (paper)
   rolls_deg: [-20, 0, 20]             # Φ (paper)
   yaw_step_deg: 5              # δψ of eq. (7) (ours)
+  gain_tolerance: 0.0          # ε (ours, beyond the paper): aim-aligned execution may take any posture
+                               # with G >= (1 - ε) G* that is quicker to execute; 0 = the paper's rule
   lattice_columns: 1024        # ours: eq. (4)'s ray lattice, an OS-1-64's resolution over the fov
   lattice_channels: 64
 

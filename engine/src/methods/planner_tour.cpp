@@ -84,6 +84,8 @@ planning::RobotModel robotModel(const sim::SpotParams& spot) {
   r.camera_forward_m = spot.camera_offset_B.x();
   r.pitch_max_rad = spot.pitch_max_rad;
   r.roll_max_rad = spot.roll_max_rad;
+  r.pitch_rate_radps = spot.pitch_rate_radps;
+  r.roll_rate_radps = spot.roll_rate_radps;
   r.posture_hold_s = spot.posture_hold_s;
   return r;
 }

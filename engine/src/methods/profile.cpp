@@ -111,6 +111,11 @@ Profile buildProfile(const params::ParameterSet& parameters) {
   c.posture.range_m = rho_max_m;
   c.posture.box_inflation_m = box_inflation_m;
   c.yaw_step_rad = p.radian("posture.yaw_step_deg");
+  c.posture_gain_tolerance = p.number("posture.gain_tolerance");
+  if (!(c.posture_gain_tolerance >= 0.0 && c.posture_gain_tolerance < 1.0)) {
+    throw InvalidArgument("parameter 'posture.gain_tolerance' (" + parameters.origin("posture.gain_tolerance") +
+                          ") must lie in [0, 1)");
+  }
 
   vlm::SessionOptions& v = out.vlm_session;
   v.max_keep = p.integer("vlm.max_keep");

@@ -80,7 +80,11 @@ ExplorationPlanner::ExplorationPlanner(const PlannerConfig& config, const RobotM
   config_.semantic.camera_forward_m = robot.camera_forward_m;
   config_.semantic.footprint_length_m = robot.footprint_length_m;
   config_.semantic.footprint_width_m = robot.footprint_width_m;
+  if (config_.cache_path_costs) path_costs_ = std::make_unique<PathCostCache>();
 }
+
+ExplorationPlanner::~ExplorationPlanner() = default;
+ExplorationPlanner::ExplorationPlanner(ExplorationPlanner&&) noexcept = default;
 
 void ExplorationPlanner::integrate(const map::OccupancyMap& map, std::span<const uint64_t> touched_blocks,
                                    const Vector2d& from, const Vector2d& to, double t_s) {
@@ -194,7 +198,7 @@ Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::Obje
 
   if (!nodes.empty()) {
     const CostMatrix matrix = tourCostMatrix(grid_, field, robot_W, robot_yaw, nodes, robot_,
-                                             {config_.exact_neighbours, config_.detour_factor});
+                                             {config_.exact_neighbours, config_.detour_factor}, path_costs_.get());
     TspOptions to;
     to.time_limit_ms = std::numeric_limits<double>::infinity();
     to.max_iterations = config_.tsp_iterations;
@@ -205,6 +209,7 @@ Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::Obje
     plan.stats.tour_cost = r.cost;
   }
   last_tour_ = plan.tour;
+  if (path_costs_) path_costs_->endCycle();
   if (plannerProfiling()) {
     auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
     const auto t4 = std::chrono::steady_clock::now();

@@ -91,6 +91,23 @@ DistanceField::DistanceField(const TraversabilityGrid& grid, int source, std::sp
   }
 }
 
+double pathCost(const TraversabilityGrid& grid, std::span<const int> cells) {
+  double cost = 0.0;
+  for (size_t k = 1; k < cells.size(); ++k) {
+    const Vector2i a = grid.cellOfIndex(cells[k - 1]), b = grid.cellOfIndex(cells[k]);
+    const Vector2i d = b - a;
+    int dir = -1;
+    for (int m = 0; m < 8; ++m) {
+      if (kDx[m] == d.x() && kDy[m] == d.y()) dir = m;
+    }
+    if (dir < 0) return kUnreachable;
+    const double w = moveCost(grid, cells[k - 1], cells[k], dir);
+    if (w == kUnreachable) return kUnreachable;
+    cost = cost + w;  // Dijkstra's e.key + w, in path order
+  }
+  return cost;
+}
+
 std::vector<int> DistanceField::cellsTo(int i) const {
   std::vector<int> cells;
   if (!reached(i)) return cells;

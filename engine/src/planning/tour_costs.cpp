@@ -1,14 +1,48 @@
 #include "pose/planning/tour_costs.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <utility>
 
+#include "pose/planning/path_search.hpp"
+
 namespace pose::planning {
+
+std::optional<double> PathCostCache::lookup(const TraversabilityGrid& grid, int from, int to) {
+  const auto it = entries_.find(key(from, to));
+  if (it == entries_.end() || it->second.decrease_version != grid.costDecreaseVersion()) {
+    ++misses_;
+    return std::nullopt;
+  }
+  Entry& e = it->second;
+  if (e.cost != kUnreachable && pathCost(grid, e.cells) != e.cost) {
+    ++misses_;
+    return std::nullopt;
+  }
+  e.last_used_cycle = cycle_;
+  ++hits_;
+  return e.cost;
+}
+
+void PathCostCache::store(const TraversabilityGrid& grid, int from, int to, double cost, std::vector<int> cells) {
+  entries_[key(from, to)] = Entry{cost, std::move(cells), grid.costDecreaseVersion(), cycle_};
+}
+
+void PathCostCache::endCycle() {
+  ++cycle_;
+  for (auto it = entries_.begin(); it != entries_.end();) {
+    if (cycle_ - it->second.last_used_cycle > static_cast<uint64_t>(max_idle_cycles_)) {
+      it = entries_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
 
 CostMatrix tourCostMatrix(const TraversabilityGrid& grid, const DistanceField& robot_field, const Vector2d& robot_W,
                           double robot_yaw, const std::vector<Viewpoint>& nodes, const RobotModel& robot,
-                          const TourCostOptions& options) {
+                          const TourCostOptions& options, PathCostCache* cache) {
   const int n = static_cast<int>(nodes.size()) + 1;
   std::vector<int> cells;
   for (const Viewpoint& v : nodes) cells.push_back(v.cell);
@@ -37,13 +71,25 @@ CostMatrix tourCostMatrix(const TraversabilityGrid& grid, const DistanceField& r
     }
     std::sort(hidden.begin(), hidden.end());
     const size_t exact = std::min(hidden.size(), static_cast<size_t>(options.exact_neighbours));
-    if (exact > 0) {
-      std::vector<int> targets;
-      for (size_t k = 0; k < exact; ++k) targets.push_back(cells[static_cast<size_t>(hidden[k].second - 1)]);
+    std::vector<int> targets;  // exact pairs the cache cannot answer
+    for (size_t k = 0; k < exact; ++k) {
+      const int j = hidden[k].second;
+      const int target = cells[static_cast<size_t>(j - 1)];
+      const std::optional<double> cached = cache ? cache->lookup(grid, a.cell, target) : std::nullopt;
+      if (cached) {
+        path[static_cast<size_t>(j)] = *cached;
+      } else {
+        targets.push_back(target);
+      }
+    }
+    if (!targets.empty()) {
       const DistanceField fi(grid, a.cell, targets);
       for (size_t k = 0; k < exact; ++k) {
         const int j = hidden[k].second;
-        path[static_cast<size_t>(j)] = fi.cost(cells[static_cast<size_t>(j - 1)]);
+        const int target = cells[static_cast<size_t>(j - 1)];
+        if (std::find(targets.begin(), targets.end(), target) == targets.end()) continue;
+        path[static_cast<size_t>(j)] = fi.cost(target);
+        if (cache) cache->store(grid, a.cell, target, fi.cost(target), fi.cellsTo(target));
       }
     }
     for (size_t k = exact; k < hidden.size(); ++k) {

@@ -33,7 +33,10 @@ TraversabilityGrid::TraversabilityGrid(const TraversabilityOptions& o) : options
   height_ = std::max(1, static_cast<int>(std::ceil(size.y() / o.cell_m - 1e-9)));
   state_.assign(static_cast<size_t>(width_) * height_, static_cast<uint8_t>(CellState::kUnknown));
   clearance_.assign(state_.size(), 0.0f);
-  refreshClearance();
+  step_cost_.assign(state_.size(), 0.0);
+  blocked_.assign(state_.size(), 0);
+  refreshCosts();
+  cost_decrease_version_ = 0;
 }
 
 Vector2i TraversabilityGrid::cellOf(const Vector2d& p) const {
@@ -76,6 +79,7 @@ void TraversabilityGrid::recomputeCell(const map::OccupancyMap& map, map::Occupa
     }
     cur = s;
     ++last_changed_;
+    changed_cells_.push_back(index({cx, cy}));
   }
 }
 
@@ -106,7 +110,7 @@ void TraversabilityGrid::update(const map::OccupancyMap& map, std::span<const ui
     recomputeCell(map, acc, c.x(), c.y());
   }
   if (last_changed_ > 0) ++version_;
-  refreshClearance();
+  refreshCosts();
 }
 
 void TraversabilityGrid::rebuild(const map::OccupancyMap& map) {
@@ -116,7 +120,7 @@ void TraversabilityGrid::rebuild(const map::OccupancyMap& map) {
     for (int cx = 0; cx < width_; ++cx) recomputeCell(map, acc, cx, cy);
   }
   if (last_changed_ > 0) ++version_;
-  refreshClearance();
+  refreshCosts();
 }
 
 void TraversabilityGrid::refreshClearance() {
@@ -142,21 +146,36 @@ void TraversabilityGrid::refreshClearance() {
 
 double TraversabilityGrid::clearance(int i) const { return clearance_[static_cast<size_t>(i)]; }
 
-bool TraversabilityGrid::blocked(int i) const {
-  // Clearance runs between cell centres; an obstacle's surface may lie half a cell nearer.
-  return clearance(i) < options_.inflation_m + 0.5 * options_.cell_m - 1e-9 ||
-         state_[static_cast<size_t>(i)] == static_cast<uint8_t>(CellState::kObstacle);
+void TraversabilityGrid::refreshCosts() {
+  bool cheaper = false;
+  if (clearance_dirty_) {
+    refreshClearance();
+    for (int i = 0; i < numCells(); ++i) cheaper |= refreshCellCost(i);
+  } else {
+    for (int i : changed_cells_) cheaper |= refreshCellCost(i);
+  }
+  changed_cells_.clear();
+  if (cheaper) ++cost_decrease_version_;
 }
 
-double TraversabilityGrid::stepCost(int i) const {
-  if (blocked(i)) return std::numeric_limits<double>::infinity();
-  double f = state(i) == CellState::kUnknown ? options_.unknown_cost : 1.0;
-  const double c = clearance(i);
-  if (c < options_.comfort_m && options_.comfort_m > options_.inflation_m) {
-    const double x = std::clamp((options_.comfort_m - c) / (options_.comfort_m - options_.inflation_m), 0.0, 1.0);
-    f += options_.proximity_cost * x;
+bool TraversabilityGrid::refreshCellCost(int i) {
+  const auto u = static_cast<size_t>(i);
+  // Clearance runs between cell centres; an obstacle's surface may lie half a cell nearer.
+  const bool blocked = clearance_[u] < options_.inflation_m + 0.5 * options_.cell_m - 1e-9 ||
+                       state_[u] == static_cast<uint8_t>(CellState::kObstacle);
+  double f = std::numeric_limits<double>::infinity();
+  if (!blocked) {
+    f = state(i) == CellState::kUnknown ? options_.unknown_cost : 1.0;
+    const double c = clearance_[u];
+    if (c < options_.comfort_m && options_.comfort_m > options_.inflation_m) {
+      const double x = std::clamp((options_.comfort_m - c) / (options_.comfort_m - options_.inflation_m), 0.0, 1.0);
+      f += options_.proximity_cost * x;
+    }
   }
-  return f;
+  const bool cheaper = f < step_cost_[u];
+  blocked_[u] = blocked ? 1 : 0;
+  step_cost_[u] = f;
+  return cheaper;
 }
 
 bool TraversabilityGrid::segmentClear(const Vector2d& a, const Vector2d& b) const {

@@ -8,6 +8,7 @@
 /// The planner owns only caches (grid, gain cache, last order) and the sector book; the
 /// maps are passed in each cycle, so the same planner serves the simulator and a robot.
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -34,6 +35,8 @@ struct RobotModel {
   double camera_forward_m = 0.15;
   double pitch_max_rad = 30.0 * kDegToRad;  ///< θ_max
   double roll_max_rad = 20.0 * kDegToRad;   ///< φ_max
+  double pitch_rate_radps = 30.0 * kDegToRad;  ///< body posture change rates
+  double roll_rate_radps = 30.0 * kDegToRad;
   double posture_hold_s = 1.0;              ///< dwell per posture observation
 };
 
@@ -55,6 +58,9 @@ struct PlannerConfig {
   PostureMode posture_mode = PostureMode::kLevel;
   PostureGridOptions posture;            ///< Θ, Φ, δ_b, ρ_max of eq. (4)
   double yaw_step_rad = 5.0 * kDegToRad; ///< δψ of eq. (7) (not given in the paper)
+  /// ε of the gain-tolerant aim-aligned selection (chooseArrivalPosture): 0 is the paper's
+  /// rule, eq. (4)'s argmax executed per eqs. (5)–(8).
+  double posture_gain_tolerance = 0.0;
   int min_frontier_cells = 5;
   /// Nearest (by path cost) semantic viewpoints that go into one tour; the rest wait for a
   /// later cycle (keeps the cost matrix, one Dijkstra field per node, within budget).
@@ -64,6 +70,8 @@ struct PlannerConfig {
   /// nearest per viewpoint, estimated (see plan()) for the rest.
   int exact_neighbours = 6;
   double detour_factor = 1.2;
+  /// Keep exact pair costs across cycles (PathCostCache; identical results, less work).
+  bool cache_path_costs = true;
   uint64_t seed = 1;
 };
 
@@ -96,6 +104,8 @@ class ExplorationPlanner {
  public:
   /// Throws InvalidArgument for an empty bounds box or bad options (naming the field).
   ExplorationPlanner(const PlannerConfig& config, const RobotModel& robot);
+  ~ExplorationPlanner();
+  ExplorationPlanner(ExplorationPlanner&&) noexcept;
 
   /// Brings the caches up to date with the map: the grid cells under `touched_blocks` and
   /// the gain cache around the segment the robot scanned along since the last call.
@@ -147,6 +157,7 @@ class ExplorationPlanner {
   CandidateCache candidate_cache_;
   std::vector<Vector2d> excluded_positions_;
   ViewpointPruner* pruner_ = nullptr;
+  std::unique_ptr<class PathCostCache> path_costs_;
 };
 
 /// True when POSE_PLANNER_PROFILE is set: cycle time splits and events go to stderr.

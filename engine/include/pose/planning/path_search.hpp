@@ -45,6 +45,12 @@ class DistanceField {
 /// A* from cell `from` to cell `to`; returns the cells (inclusive), empty if none.
 std::vector<int> findPath(const TraversabilityGrid& grid, int from, int to);
 
+/// The cost a DistanceField from cells.front() gives cells.back() when `cells` is its path:
+/// the move costs summed from the source in path order (the same floating-point sum, so a
+/// path the field found gets back exactly its cost). kUnreachable if a move is impossible
+/// or two cells are not neighbours.
+double pathCost(const TraversabilityGrid& grid, std::span<const int> cells);
+
 /// Polyline length (m) through the centres of the given cells.
 double pathLength(const TraversabilityGrid& grid, std::span<const int> cells);
 

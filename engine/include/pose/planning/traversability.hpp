@@ -11,6 +11,12 @@
 /// ~1 ms on the largest scene) is recomputed at the end of the update that moved an
 /// obstacle cell.
 ///
+/// Each update also refreshes a per-cell step-cost array (blocked, unknown factor, clearance
+/// penalty), so that a path search reads one number per relaxation instead of recomputing
+/// the clearance penalty, and counts the updates in which some cell became cheaper
+/// (costDecreaseVersion): while it stays the same, costs have only risen, so a path whose
+/// cost is unchanged is still optimal (the revalidation rule of the tour's cost cache).
+///
 /// Thread-safety: updates are not thread-safe; the const accessors write nothing, so any
 /// number of threads may read a grid that nobody updates.
 #include <cstdint>
@@ -70,10 +76,13 @@ class TraversabilityGrid {
   /// centre of the nearest cell just outside the bounds (the bounds are walls).
   double clearance(int i) const;
   /// Obstacle or within the inflation radius of one: the robot's centre may not enter.
-  bool blocked(int i) const;
+  bool blocked(int i) const { return blocked_[static_cast<size_t>(i)] != 0; }
   bool blocked(const Vector2i& c) const { return blocked(index(c)); }
   /// Cost factor of entering cell i (>= 1), infinity when blocked.
-  double stepCost(int i) const;
+  double stepCost(int i) const { return step_cost_[static_cast<size_t>(i)]; }
+  /// Incremented by every update after which some cell's step cost is lower than before
+  /// (an obstacle gone, unknown turned into cheaper free space). Unchanged: costs only rose.
+  uint64_t costDecreaseVersion() const { return cost_decrease_version_; }
   /// True if the straight segment a → b crosses no blocked cell (sampled every cell/2).
   bool segmentClear(const Vector2d& a_W, const Vector2d& b_W) const;
   /// True if Spot's footprint rectangle (length × width, plus `margin_m` on every side) at
@@ -89,14 +98,22 @@ class TraversabilityGrid {
 
  private:
   void recomputeCell(const map::OccupancyMap& map, map::OccupancyMap::ConstAccessor& acc, int cx, int cy);
-  /// Recomputes the clearance field when an update moved an obstacle cell.
+  /// Recomputes the clearance field when an update moved an obstacle cell, then the step
+  /// costs of every cell (after a clearance change) or of the cells the update changed.
+  void refreshCosts();
   void refreshClearance();
+  /// Blocked flag and step cost of cell i from its state and clearance; true if it got cheaper.
+  bool refreshCellCost(int i);
 
   TraversabilityOptions options_;
   int width_ = 0, height_ = 0;
   std::vector<uint8_t> state_;
   std::vector<float> clearance_;  // metres; refreshed by every update that moved an obstacle
   bool clearance_dirty_ = true;
+  std::vector<double> step_cost_;   // stepCost(i), refreshed with the clearance / the cell
+  std::vector<uint8_t> blocked_;    // blocked(i)
+  std::vector<int> changed_cells_;  // cells whose state the current update changed
+  uint64_t cost_decrease_version_ = 0;
   uint64_t version_ = 0;
   size_t last_changed_ = 0;
 };
