@@ -16,6 +16,7 @@ target_link_libraries(pose_server
 
 # The `pose` command line: local verbs, the server (`pose serve`) and the robot (`pose robot`).
 add_executable(pose cli/main.cpp cli/demo_command.cpp cli/tsp_command.cpp cli/bench_local.cpp
+               cli/bench_slurm.cpp cli/bench_slurm_script.cpp cli/bench_backend_options.cpp
                cli/sim_command.cpp cli/bench_command.cpp cli/serve_command.cpp)
 target_include_directories(pose PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pose PRIVATE pose::engine pose_server pose_sim_client CLI11::CLI11 opencv_imgcodecs

@@ -107,7 +107,7 @@ bool writeTables(const BenchArgs& a, const std::vector<eval::RunRecord>& records
 void writeRunSummary(const BenchArgs& a, const BackendResult& b, size_t total) {
   std::ostringstream f;
   f << "{\"runs_total\": " << total << ", \"runs_this_call\": " << b.ran << ", \"wall_s_this_call\": " << b.wall_s
-    << ", \"jobs\": " << a.jobs << ", \"failed\": [";
+    << ", \"backend\": \"" << a.backend << "\", \"jobs\": " << a.jobs << ", \"failed\": [";
   for (size_t i = 0; i < b.failures.size(); ++i) f << (i ? ", " : "") << nlohmann::json(b.failures[i]).dump();
   f << "], \"start_jitter_m\": " << a.start_jitter_m << ", \"time_limit_s\": " << a.time_limit_s << "}\n";
   writeFile(fs::path(a.out_dir) / "bench_run.json", f.str());
@@ -128,6 +128,7 @@ BenchArgs validated(BenchArgs a) {
     }
   }
   if (!a.params_file.empty()) a.params_file = fs::absolute(a.params_file).string();
+  validateBackendOptions(a);
   return a;
 }
 
@@ -137,11 +138,14 @@ int runBench(const BenchArgs& given) {
   std::vector<Job> todo, done;
   planJobs(a, &todo, &done);
   const size_t total = todo.size() + done.size();
-  std::printf("pose bench: suite %s, %zu scenes x %zu methods x %d seeds = %zu runs (%zu already done), %d at a time, "
-              "into %s\n",
-              a.suite.c_str(), a.scenes.size(), a.methods.size(), a.runs, total, done.size(), a.jobs,
-              a.out_dir.c_str());
-  const BackendResult backend = runLocal(todo, done.size(), a);
+  const bool slurm = a.backend == "slurm";
+  std::fprintf(a.slurm.dry_run ? stderr : stdout,  // a dry run's stdout is the sbatch script alone
+               "pose bench: suite %s, %zu scenes x %zu methods x %d seeds = %zu runs (%zu already done), %s, into %s\n",
+               a.suite.c_str(), a.scenes.size(), a.methods.size(), a.runs, total, done.size(),
+               slurm ? "on Slurm" : (std::to_string(a.jobs) + " at a time").c_str(), a.out_dir.c_str());
+  const BackendResult backend = slurm ? runSlurm(todo, done.size(), a) : runLocal(todo, done.size(), a);
+  if (backend.outcome == BackendOutcome::kDryRun) return 0;
+  if (backend.outcome == BackendOutcome::kInterrupted) return 130;
   aggregateSuite(a, backend, total);
   return backend.failures.empty() ? 0 : 3;
 }
@@ -200,7 +204,7 @@ CommandRunner addBenchCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("bench", "Run the paper's benchmark suite (Tables I-II, figures, report)");
   cmd->add_option("--suite", a->suite, "suite: paper")->capture_default_str();
   cmd->add_option("--runs", a->runs, "seeds per scene and method (1..N; the same for every method)")->capture_default_str();
-  cmd->add_option("--jobs", a->jobs, "missions run at a time")->capture_default_str();
+  cmd->add_option("--jobs", a->jobs, "missions run at a time (local backend)")->capture_default_str();
   cmd->add_option("--out", a->out_dir, "output folder (finished runs in it are kept and skipped)")->capture_default_str();
   cmd->add_option("--scenes", a->scenes, "scenes (default warehouse factory_a factory_b; also machine_shop or a scene file)")
       ->delimiter(',');
@@ -211,6 +215,7 @@ CommandRunner addBenchCommand(CLI::App& app) {
   cmd->add_option("--start-jitter", a->start_jitter_m, "seeded start offset up to this distance (m)")->capture_default_str();
   cmd->add_flag("--no-figures", a->no_figures, "tables only (no matplotlib figures or report)");
   cmd->add_flag("--keep-clouds", a->keep_clouds, "runs also write their PLY/PCD clouds (tens of MB each)");
+  addBackendOptions(cmd, a.get());
   return [a] { return runBench(*a); };
 }
 

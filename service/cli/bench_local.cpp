@@ -50,13 +50,6 @@ pid_t spawn(const Job& j, const BenchArgs& a) {
   return pid;
 }
 
-std::string fmtDuration(double s) {
-  char b[32];
-  if (s >= 3600) std::snprintf(b, sizeof b, "%dh%02dm", static_cast<int>(s / 3600), static_cast<int>(s / 60) % 60);
-  else std::snprintf(b, sizeof b, "%dm%02ds", static_cast<int>(s / 60), static_cast<int>(s) % 60);
-  return b;
-}
-
 /// The progress line: bar, finished/total, elapsed, ETA, the latest run's end line.
 class Progress {
  public:
@@ -69,8 +62,8 @@ class Progress {
     const int width = 24;
     const int filled = total_ > 0 ? static_cast<int>(width * finished / total_) : width;
     std::printf("%s[%s%s] %zu/%zu  elapsed %s  ETA %s  %s%s", tty_ ? "\r\033[K" : "", std::string(filled, '#').c_str(),
-                std::string(width - filled, '.').c_str(), finished, total_, fmtDuration(elapsed).c_str(),
-                done > 0 ? fmtDuration(eta).c_str() : "--", latest.c_str(), tty_ ? "" : "\n");
+                std::string(width - filled, '.').c_str(), finished, total_, formatDuration(elapsed).c_str(),
+                done > 0 ? formatDuration(eta).c_str() : "--", latest.c_str(), tty_ ? "" : "\n");
     std::fflush(stdout);
   }
   bool tty() const { return tty_; }
@@ -83,6 +76,13 @@ class Progress {
 };
 
 }  // namespace
+
+std::string formatDuration(double s) {
+  char b[32];
+  if (s >= 3600) std::snprintf(b, sizeof b, "%dh%02dm", static_cast<int>(s / 3600), static_cast<int>(s / 60) % 60);
+  else std::snprintf(b, sizeof b, "%dm%02ds", static_cast<int>(s / 60), static_cast<int>(s) % 60);
+  return b;
+}
 
 BackendResult runLocal(const std::vector<Job>& todo, size_t already_done, const BenchArgs& a) {
   const Progress progress(todo.size() + already_done, already_done, todo.size());
@@ -125,7 +125,7 @@ BackendResult runLocal(const std::vector<Job>& todo, size_t already_done, const 
   if (progress.tty()) std::printf("\n");
   result.wall_s = progress.elapsed();
   std::printf("pose bench: %zu runs in %s wall (%.0f s per run on average, %d at a time)%s\n", result.ran,
-              fmtDuration(result.wall_s).c_str(),
+              formatDuration(result.wall_s).c_str(),
               result.ran > 0 ? result.run_wall_sum_s / static_cast<double>(result.ran) : 0.0, a.jobs,
               result.failures.empty() ? "" : (", " + std::to_string(result.failures.size()) + " failed").c_str());
   return result;
