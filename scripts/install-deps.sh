@@ -23,6 +23,9 @@ packages=(
   python3-grpcio python3-protobuf python3-matplotlib
   # tests and benchmarks (OctoMap is a peer in tests and benchmarks only)
   libgtest-dev libgmock-dev libbenchmark-dev liboctomap-dev
+  # the Slurm backend's tests: a private single-node cluster (controller, node daemon,
+  # sbatch/squeue/scancel and its munge authentication), started and stopped by the tests
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()

@@ -78,3 +78,27 @@ add_test(NAME pose_install_test
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.sh ${PROJECT_BINARY_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/tmp/install_test)
 set_tests_properties(pose_install_test PROPERTIES TIMEOUT 900)
+
+# The Slurm backend of `pose bench` against a real Slurm: a private single-node cluster
+# (tests/slurm/cluster.sh: munged, slurmctld, slurmd on loopback, Debian's packages from
+# scripts/install-deps.sh) started before the tests that need it and stopped after them.
+# Its run folder must be short (munge's socket path is limited to 108 bytes), so it lives in
+# /tmp under a name fixed by this build folder.
+string(MD5 pose_slurm_hash "${PROJECT_BINARY_DIR}")
+string(SUBSTRING "${pose_slurm_hash}" 0 8 pose_slurm_hash)
+set(POSE_SLURM_RUN_DIR "/tmp/pose-slurm-${pose_slurm_hash}")
+add_test(NAME pose_slurm_cluster_start
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/cluster.sh start ${POSE_SLURM_RUN_DIR})
+set_tests_properties(pose_slurm_cluster_start PROPERTIES FIXTURES_SETUP pose_slurm_cluster TIMEOUT 120)
+add_test(NAME pose_slurm_cluster_stop
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/cluster.sh stop ${POSE_SLURM_RUN_DIR})
+set_tests_properties(pose_slurm_cluster_stop PROPERTIES FIXTURES_CLEANUP pose_slurm_cluster TIMEOUT 120)
+add_executable(pose_slurm_test slurm/slurm_backend_test.cpp)
+target_include_directories(pose_slurm_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pose_slurm_test PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json pose_warnings)
+add_dependencies(pose_slurm_test pose)
+target_compile_definitions(pose_slurm_test PRIVATE POSE_BINARY="$<TARGET_FILE:pose>"
+                           POSE_SLURM_CONF="${POSE_SLURM_RUN_DIR}/slurm.conf")
+gtest_discover_tests(pose_slurm_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES ENVIRONMENT "POSE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp"
+                                FIXTURES_REQUIRED pose_slurm_cluster TIMEOUT 900)
