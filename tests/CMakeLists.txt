@@ -98,7 +98,8 @@ target_include_directories(pose_slurm_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pose_slurm_test PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json pose_warnings)
 add_dependencies(pose_slurm_test pose)
 target_compile_definitions(pose_slurm_test PRIVATE POSE_BINARY="$<TARGET_FILE:pose>"
-                           POSE_SLURM_CONF="${POSE_SLURM_RUN_DIR}/slurm.conf")
+                           POSE_SLURM_CONF="${POSE_SLURM_RUN_DIR}/slurm.conf"
+                           POSE_SLURM_DATA="${CMAKE_CURRENT_SOURCE_DIR}/slurm/data")
 gtest_discover_tests(pose_slurm_test DISCOVERY_TIMEOUT 60
                      PROPERTIES ENVIRONMENT "POSE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp"
                                 FIXTURES_REQUIRED pose_slurm_cluster TIMEOUT 900)

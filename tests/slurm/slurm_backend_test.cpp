@@ -48,18 +48,11 @@ class SlurmBackend : public ::testing::Test {
     setenv("SLURM_CONF", POSE_SLURM_CONF, 1);
   }
 
-  /// A fresh folder with two small scenes (a 12 × 12 m hall with a tower, a 10 × 14 m one with a press).
+  /// A fresh folder with the two small scenes of tests/slurm/data (a 12 × 12 m hall with a
+  /// tower, a 10 × 14 m one with a press).
   fs::path suiteDir(const std::string& name) {
     const fs::path d = pose::test::freshTmpDir(name);
-    std::ofstream(d / "hall_a.yaml")
-        << "name: hall_a\nsize: [12, 12]\nheight: 5\nstarts: [{x: 2, y: 6}]\nobjects:\n"
-           "  - name: tower\n    id: 1\n    class: machine\n    target: true\n    pose: {x: 6, y: 6}\n"
-           "    parts:\n      - {name: base, box: [2, 1, 1], at: [0, 0, 0.5]}\n"
-           "      - {name: column, box: [0.5, 0.5, 3.5], at: [0.5, 0, 1.75]}\n";
-    std::ofstream(d / "hall_b.yaml")
-        << "name: hall_b\nsize: [10, 14]\nheight: 4\nstarts: [{x: 2, y: 3}]\nobjects:\n"
-           "  - name: press\n    id: 1\n    class: machine\n    target: true\n    pose: {x: 5, y: 8}\n"
-           "    parts:\n      - {name: body, box: [1.5, 1.5, 2], at: [0, 0, 1]}\n";
+    for (const char* scene : {"hall_a.yaml", "hall_b.yaml"}) fs::copy_file(fs::path(POSE_SLURM_DATA) / scene, d / scene);
     return d;
   }
 
