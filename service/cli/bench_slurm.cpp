@@ -27,9 +27,10 @@ using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
 // NOTE: a task that has left the queue is normally found ended by its status file. One that
-// left without writing it (killed outright, node lost) is called failed only after this long,
-// because on a shared filesystem (NFS attribute caching) a file written on a node can take
-// up to a minute to appear on the submitting machine.
+// left without writing it (killed outright, node lost), or whose status says exit 0 while its
+// metrics.json is not to be seen, is called failed only after this long, because on a shared
+// filesystem (NFS attribute and lookup caching) a file written on a node can take up to a
+// minute to appear on the submitting machine.
 constexpr double kStatusGraceS = 60.0;
 
 std::atomic<int> g_signal{0};
@@ -283,15 +284,15 @@ class ArrayWatch {
       TaskView& v = views_[i];
       if (v.state == TaskState::kDone || v.state == TaskState::kFailed) continue;
       v.status = readTaskStatus(s_.tasks[i]);
-      if (v.status) {
-        const bool ok = v.status->exit_code == 0 && fs::exists(s_.tasks[i].dir / "metrics.json");
-        finish(i, ok ? TaskState::kDone : TaskState::kFailed);
+      const bool metrics = fs::exists(s_.tasks[i].dir / "metrics.json");
+      if (v.status && (v.status->exit_code != 0 || metrics)) {
+        finish(i, metrics && v.status->exit_code == 0 ? TaskState::kDone : TaskState::kFailed);
         continue;
       }
-      if (!q.ok) continue;
-      const auto it = q.states.find(i);
-      if (it != q.states.end()) {
-        v.state = it->second == "PD" ? TaskState::kPending : TaskState::kRunning;
+      // Left to decide: no status yet, or exit 0 with metrics.json not (yet) visible here.
+      const auto it = q.ok ? q.states.find(i) : q.states.end();
+      if (!q.ok || it != q.states.end()) {
+        if (q.ok) v.state = it->second == "PD" ? TaskState::kPending : TaskState::kRunning;
         v.missing_since.reset();
         continue;
       }
