@@ -4,6 +4,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -34,12 +36,13 @@ struct MeshScene::Impl {
   std::vector<GeometryLabel> labels;
   AlignedBox3f bounds;
   bool committed = false;
+  bool has_spheres = false;
 
-  Impl() {
-    device = rtcNewDevice(nullptr);
+  explicit Impl(const MeshSceneOptions& options) {
+    device = rtcNewDevice(options.embree_config.empty() ? nullptr : options.embree_config.c_str());
     if (device == nullptr) {
-      throw Error(std::string("Embree: cannot create device: ") +
-                  errorName(rtcGetDeviceError(nullptr)));
+      throw Error("Embree: cannot create a device with configuration \"" + options.embree_config +
+                  "\": " + errorName(rtcGetDeviceError(nullptr)));
     }
     scene = rtcNewScene(device);
     rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
@@ -63,9 +66,26 @@ struct MeshScene::Impl {
     committed = false;
     return id;
   }
+  /// The hit of a ray with unit direction `dir` that Embree reports at distance t on
+  /// geometry `geom_id` with geometric normal Ng (any length): one finishing step for the
+  /// single-ray and the packet paths, so both give the same bits.
+  MeshHit finishHit(const Vector3f& dir, float t, unsigned geom_id, const Vector3f& Ng) const {
+    MeshHit hit;
+    hit.distance_m = t;
+    hit.geometry_id = geom_id;
+    Vector3f n = Ng;
+    n.normalize();
+    if (n.dot(dir) > 0.0f) n = -n;
+    hit.normal_W = n;
+    const GeometryLabel& label = labels[geom_id];
+    hit.instance_id = label.instance_id;
+    hit.semantic_class = label.semantic_class;
+    return hit;
+  }
 };
 
-MeshScene::MeshScene() : impl_(std::make_unique<Impl>()) {}
+MeshScene::MeshScene() : MeshScene(MeshSceneOptions{}) {}
+MeshScene::MeshScene(const MeshSceneOptions& options) : impl_(std::make_unique<Impl>(options)) {}
 MeshScene::~MeshScene() = default;
 MeshScene::MeshScene(MeshScene&&) noexcept = default;
 MeshScene& MeshScene::operator=(MeshScene&&) noexcept = default;
@@ -130,6 +150,7 @@ uint32_t MeshScene::addSpheres(std::span<const Vector4f> centers_radii_W,
     impl_->bounds.extend(Vector3f(s.head<3>().array() - s.w()));
     impl_->bounds.extend(Vector3f(s.head<3>().array() + s.w()));
   }
+  impl_->has_spheres = true;
   return impl_->attach(g, label);
 }
 
@@ -162,19 +183,57 @@ MeshHit MeshScene::castRay(const Vector3f& origin_W, const Vector3f& direction_W
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(impl_->scene, &context, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return MeshHit{};
+  return impl_->finishHit(dir, rh.ray.tfar, rh.hit.geomID, Vector3f(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
+}
 
-  MeshHit hit;
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
-  hit.distance_m = rh.ray.tfar;
-  hit.geometry_id = rh.hit.geomID;
-  Vector3f n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
-  n.normalize();
-  if (n.dot(dir) > 0.0f) n = -n;
-  hit.normal_W = n;
-  const GeometryLabel& label = impl_->labels[rh.hit.geomID];
-  hit.instance_id = label.instance_id;
-  hit.semantic_class = label.semantic_class;
-  return hit;
+void MeshScene::castRayPackets(const Vector3f& origin_W, std::span<const Vector3f> directions_W,
+                               float max_range_m, std::span<MeshHit> hits_out,
+                               PacketTraversal traversal) const {
+  if (!impl_->committed) throw Error("MeshScene::castRayPackets: scene not committed");
+  if (hits_out.size() != directions_W.size()) {
+    throw InvalidArgument("MeshScene::castRayPackets: hits_out has " + std::to_string(hits_out.size()) +
+                          " slots for " + std::to_string(directions_W.size()) + " rays");
+  }
+  if (impl_->has_spheres) {
+    for (size_t i = 0; i < directions_W.size(); ++i) hits_out[i] = castRay(origin_W, directions_W[i], max_range_m);
+    return;
+  }
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  if (traversal == PacketTraversal::kCoherent) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[kPacketSize];
+  std::array<Vector3f, kPacketSize> dirs;
+  for (size_t first = 0; first < directions_W.size(); first += kPacketSize) {
+    const size_t n = std::min<size_t>(kPacketSize, directions_W.size() - first);
+    for (size_t k = 0; k < kPacketSize; ++k) {
+      // Lanes past the end repeat the packet's first ray, inactive.
+      dirs[k] = directions_W[first + (k < n ? k : 0)].normalized();
+      valid[k] = k < n ? -1 : 0;
+      rh.ray.org_x[k] = origin_W.x();
+      rh.ray.org_y[k] = origin_W.y();
+      rh.ray.org_z[k] = origin_W.z();
+      rh.ray.dir_x[k] = dirs[k].x();
+      rh.ray.dir_y[k] = dirs[k].y();
+      rh.ray.dir_z[k] = dirs[k].z();
+      rh.ray.tnear[k] = 0.0f;
+      rh.ray.tfar[k] = max_range_m;
+      rh.ray.mask[k] = 0xFFFFFFFFu;
+      rh.ray.flags[k] = 0;
+      rh.ray.time[k] = 0.0f;
+      rh.ray.id[k] = static_cast<unsigned>(k);
+      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, impl_->scene, &context, &rh);
+    for (size_t k = 0; k < n; ++k) {
+      hits_out[first + k] = rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID
+                                ? MeshHit{}
+                                : impl_->finishHit(dirs[k], rh.ray.tfar[k], rh.hit.geomID[k],
+                                                   Vector3f(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]));
+    }
+  }
 }
 
 void MeshScene::castRays(const Vector3f& origin_W, std::span<const Vector3f> directions_W,

@@ -3,12 +3,13 @@
 ///
 /// The only wrapper around Embree: no RTC type appears in any other header. Build the scene
 /// with add*() calls, commit(), then cast rays from any number of threads.
-/// Thread safety: add*() and commit() need exclusive access; castRay()/castRays() are
-/// thread-safe after commit().
+/// Thread safety: add*() and commit() need exclusive access; castRay()/castRays()/
+/// castRayPackets() are thread-safe after commit().
 #include <cstdint>
 #include <limits>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "pose/core/types.hpp"
@@ -33,9 +34,18 @@ struct MeshHit {
   static constexpr uint32_t kNoGeometry = std::numeric_limits<uint32_t>::max();
 };
 
+struct MeshSceneOptions {
+  /// Embree device configuration (rtcNewDevice's string), e.g. "isa=sse2" to force an
+  /// instruction set the CPU has (Embree ignores keys and values it does not know); empty:
+  /// Embree's defaults (the best the CPU has).
+  std::string embree_config;
+};
+
 class MeshScene {
  public:
   MeshScene();
+  /// Throws Error if Embree refuses the configuration (e.g. an instruction set the CPU lacks).
+  explicit MeshScene(const MeshSceneOptions& options);
   ~MeshScene();
   MeshScene(MeshScene&&) noexcept;
   MeshScene& operator=(MeshScene&&) noexcept;
@@ -57,6 +67,26 @@ class MeshScene {
   /// Casts rays from one origin, in parallel (oneTBB); hits_out.size() == directions_W.size().
   void castRays(const Vector3f& origin_W, std::span<const Vector3f> directions_W,
                 float max_range_m, std::span<MeshHit> hits_out) const;
+  /// Rays per packet of castRayPackets().
+  static constexpr size_t kPacketSize = 16;
+  /// How a packet traverses the scene.
+  enum class PacketTraversal {
+    /// Embree's hybrid packet traversal (per-ray node tests): each ray's hit is castRay()'s
+    /// for the same ray, bit for bit, in every scene and on every instruction set tested.
+    kHybrid,
+    /// Embree's frustum traversal for coherent packets (RTC_INTERSECT_CONTEXT_FLAG_COHERENT),
+    /// ~2× faster on image tiles; it culls by a packet-wide distance and can end a ray a few
+    /// float ulps away from castRay() where coplanar triangles overlap.
+    kCoherent,
+  };
+  /// Casts rays from one origin on the calling thread as packets of kPacketSize (Embree's
+  /// rtcIntersect16): directions [16k, 16k + 16) form packet k, so a caller that orders its
+  /// rays by image tile gets coherent packets. In a scene with spheres the rays are cast one
+  /// by one (Embree's packet kernel for spheres differs from its single-ray kernel in the
+  /// last bit). hits_out.size() == directions_W.size().
+  void castRayPackets(const Vector3f& origin_W, std::span<const Vector3f> directions_W,
+                      float max_range_m, std::span<MeshHit> hits_out,
+                      PacketTraversal traversal = PacketTraversal::kHybrid) const;
 
   size_t numGeometries() const;
   const GeometryLabel& label(uint32_t geometry_id) const;
