@@ -19,7 +19,7 @@ pose_add_test(pose_octomap_peer_test
   SOURCES raycast/octomap_peer_test.cpp
   DEPS pose::sim pose_octomap_peer)
 pose_add_test(pose_sensors_test
-  SOURCES sensors/lidar_model_test.cpp sensors/omni_camera_test.cpp
+  SOURCES sensors/lidar_model_test.cpp sensors/omni_camera_test.cpp sensors/render_parity_test.cpp
   DEPS pose::sensors pose::sim opencv_ccalib)
 pose_add_test(pose_planning_test
   SOURCES planning/tsp_solver_test.cpp planning/tsplib_test.cpp planning/explore_test.cpp

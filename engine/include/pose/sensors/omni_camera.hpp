@@ -18,11 +18,35 @@
 namespace pose::sensors {
 
 /// Rendered images; pixels whose ray hits nothing have instance 0, depth +inf, black RGB.
+/// A channel that was not asked for (RenderOptions::channels) is an empty cv::Mat.
 struct CameraFrame {
   cv::Mat rgb;       ///< CV_8UC3 (BGR, OpenCV order)
   cv::Mat instance;  ///< CV_32SC1 instance ids
   cv::Mat depth;     ///< CV_32FC1 range along the ray (m)
   Isometry3d T_W_C = Isometry3d::Identity();  ///< camera pose when rendered
+};
+
+/// The images render() produces, as a bit mask.
+enum CameraChannel : uint8_t {
+  kRgbChannel = 1,       ///< CameraFrame::rgb
+  kInstanceChannel = 2,  ///< CameraFrame::instance
+  kDepthChannel = 4,     ///< CameraFrame::depth
+  kAllChannels = kRgbChannel | kInstanceChannel | kDepthChannel,
+};
+
+/// How render() casts its rays. kPackets and kPerPixel give the same pixels, bit for bit
+/// (tests/sensors/render_parity_test.cpp).
+enum class RenderKernel {
+  kPackets,          ///< 4 × 4-pixel blocks as packets of 16 rays, oneTBB over image tiles
+  kPerPixel,         ///< one rtcIntersect1 per pixel (the reference; the camera before packets)
+  kCoherentPackets,  ///< kPackets with Embree's coherent traversal: faster, but depth may
+                     ///< differ from kPerPixel by a few float ulps at a few pixels (MeshScene)
+};
+
+struct RenderOptions {
+  uint8_t channels = kAllChannels;  ///< CameraChannel bits; the others are left empty
+  float max_range_m = 60.0f;        ///< rays end here; farther surfaces read as misses
+  RenderKernel kernel = RenderKernel::kPackets;
 };
 
 /// What fusion needs of a camera: the image size and where a point of the camera's own
@@ -53,7 +77,9 @@ class Panorama : public CameraModel {
   Vector3d unproject(double u, double v) const;
   /// Continuous pixel coordinates of a direction (camera frame); any non-zero vector.
   Eigen::Vector2d project(const Vector3d& d_C) const;
-  CameraFrame render(const raycast::MeshScene& scene, const Isometry3d& T_W_C, float max_range_m = 60.0f) const;
+  /// Renders the panorama at camera pose T_W_C. Throws InvalidArgument for a channel mask
+  /// outside kAllChannels or a range that is not finite and > 0.
+  CameraFrame render(const raycast::MeshScene& scene, const Isometry3d& T_W_C, const RenderOptions& options = {}) const;
 
  private:
   int width_, height_;
@@ -81,8 +107,8 @@ class MeiCamera : public CameraModel {
   /// Unit ray (frame F) of a pixel, inverting the distortion iteratively; nothing outside
   /// the model's domain or the field of view.
   std::optional<Vector3d> unproject(const Eigen::Vector2d& uv) const;
-  /// Renders the fisheye at optical-frame pose T_W_F.
-  CameraFrame render(const raycast::MeshScene& scene, const Isometry3d& T_W_F, float max_range_m = 60.0f) const;
+  /// Renders the fisheye at optical-frame pose T_W_F (errors as Panorama::render()).
+  CameraFrame render(const raycast::MeshScene& scene, const Isometry3d& T_W_F, const RenderOptions& options = {}) const;
 
  private:
   MeiIntrinsics k_;

@@ -1,0 +1,174 @@
+// The packet kernel of the cameras against the per-pixel reference (one rtcIntersect1 per
+// pixel, as the camera rendered before packets): the same images, pixel for pixel and bit
+// for bit, in every built-in scene, and channel masks that leave out only what they say.
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <climits>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+
+#include "pose/core/error.hpp"
+#include "pose/core/rotation.hpp"
+#include "pose/sensors/omni_camera.hpp"
+#include "pose/sim/scene_spec.hpp"
+#include "pose/sim/sim_world.hpp"
+#include "pose/sim/spot.hpp"
+
+namespace pose::sensors {
+namespace {
+
+/// Number of pixels whose bytes differ (images of different size or type: all of them).
+int differingPixels(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return std::max(a.rows * a.cols, b.rows * b.cols) + 1;
+  const size_t bytes = a.elemSize();
+  int n = 0;
+  for (int v = 0; v < a.rows; ++v)
+    for (int u = 0; u < a.cols; ++u) n += std::memcmp(a.ptr(v, u), b.ptr(v, u), bytes) != 0;
+  return n;
+}
+
+void expectSameFrame(const CameraFrame& packets, const CameraFrame& reference) {
+  EXPECT_EQ(differingPixels(packets.rgb, reference.rgb), 0) << "rgb";
+  EXPECT_EQ(differingPixels(packets.instance, reference.instance), 0) << "instance";
+  EXPECT_EQ(differingPixels(packets.depth, reference.depth), 0) << "depth";
+  EXPECT_TRUE(packets.T_W_C.isApprox(reference.T_W_C, 0.0));
+}
+
+RenderOptions referenceKernel() {
+  RenderOptions o;
+  o.kernel = RenderKernel::kPerPixel;
+  return o;
+}
+
+/// Camera poses of Spot in a scene: every start, and random places on the floor with random
+/// heading, body pitch and roll (as postures give them).
+std::vector<Isometry3d> cameraPoses(const sim::SimWorld& w, const sim::SpotParams& spot, int random_poses) {
+  std::vector<Isometry3d> poses;
+  for (const sim::PlanarPose& s : w.spec.starts) poses.push_back(sim::SpotState{s.x_m, s.y_m, s.yaw_rad, 0, 0}.cameraPose(spot));
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> x(0.6, w.spec.size_m.x() - 0.6), y(0.6, w.spec.size_m.y() - 0.6);
+  std::uniform_real_distribution<double> yaw(-kPi, kPi), tilt(-20 * kDegToRad, 20 * kDegToRad);
+  for (int k = 0; k < random_poses; ++k) poses.push_back(sim::SpotState{x(rng), y(rng), yaw(rng), tilt(rng), tilt(rng)}.cameraPose(spot));
+  return poses;
+}
+
+TEST(RenderParity, PanoramaPacketsEqualPerPixelInEveryBuiltinScene) {
+  const Panorama pano(1024, 512);
+  int frames = 0, hit_pixels = 0;
+  for (const std::string& name : sim::builtinSceneNames()) {
+    SCOPED_TRACE(name);
+    const sim::SimWorld w = sim::buildWorld(sim::loadBuiltinScene(name));
+    const sim::SpotParams spot = sim::SpotParams::forProfile(w.spec.profile);
+    for (const Isometry3d& T_W_C : cameraPoses(w, spot, 2)) {
+      const CameraFrame reference = pano.render(w.scene, T_W_C, referenceKernel());
+      expectSameFrame(pano.render(w.scene, T_W_C), reference);
+      hit_pixels += cv::countNonZero(reference.depth < std::numeric_limits<float>::infinity());
+      ++frames;
+    }
+  }
+  EXPECT_GE(frames, 12);
+  EXPECT_GT(hit_pixels, frames * 1024 * 256) << "the frames should mostly see surfaces";
+}
+
+/// Largest distance in float ulps between two depth images' finite values (both must be
+/// finite or both infinite: a miss on one side counts as ulp distance INT_MAX).
+int maxDepthUlps(const cv::Mat& a, const cv::Mat& b, int* differing) {
+  int worst = 0;
+  *differing = 0;
+  for (int v = 0; v < a.rows; ++v) {
+    for (int u = 0; u < a.cols; ++u) {
+      const float x = a.at<float>(v, u), y = b.at<float>(v, u);
+      if (std::bit_cast<int32_t>(x) == std::bit_cast<int32_t>(y)) continue;
+      ++*differing;
+      worst = std::max(worst, std::isfinite(x) && std::isfinite(y)
+                                  ? std::abs(std::bit_cast<int32_t>(x) - std::bit_cast<int32_t>(y))
+                                  : std::numeric_limits<int>::max());
+    }
+  }
+  return worst;
+}
+
+TEST(RenderParity, CoherentPacketsDifferOnlyInTheLastBitsOfAFewDepths) {
+  // The opt-in kernel: Embree's frustum traversal of coherent packets. On the built-in
+  // scenes it gives the reference's colours and ids, and depths a few float ulps away at a
+  // few pixels (where coplanar triangles of one mesh overlap); this pins that trade-off.
+  const Panorama pano(1024, 512);
+  RenderOptions coherent;
+  coherent.kernel = RenderKernel::kCoherentPackets;
+  int differing_total = 0;
+  for (const std::string& name : {std::string("warehouse"), std::string("factory_a")}) {
+    SCOPED_TRACE(name);
+    const sim::SimWorld w = sim::buildWorld(sim::loadBuiltinScene(name));
+    const sim::SpotParams spot = sim::SpotParams::forProfile(w.spec.profile);
+    for (const Isometry3d& T_W_C : cameraPoses(w, spot, 1)) {
+      const CameraFrame reference = pano.render(w.scene, T_W_C, referenceKernel());
+      const CameraFrame f = pano.render(w.scene, T_W_C, coherent);
+      EXPECT_EQ(differingPixels(f.rgb, reference.rgb), 0);
+      EXPECT_EQ(differingPixels(f.instance, reference.instance), 0);
+      int differing = 0;
+      EXPECT_LE(maxDepthUlps(f.depth, reference.depth, &differing), 4);
+      EXPECT_LE(differing, 1024 * 512 / 1000) << "more than 0.1 % of the depths differ";
+      differing_total += differing;
+    }
+  }
+  EXPECT_GT(differing_total, 0) << "the kernels now agree: make kCoherentPackets the default";
+}
+
+TEST(RenderParity, OddSizesShortRangesAndFisheyesEqualPerPixel) {
+  const sim::SimWorld w = sim::buildWorld(sim::loadBuiltinScene("warehouse"));
+  const sim::SpotParams spot = sim::SpotParams::forProfile(w.spec.profile);
+  const Isometry3d T_W_C = cameraPoses(w, spot, 1).back();
+  // Sizes that are not multiples of the 4 × 4 blocks or the tiles; a range that cuts surfaces.
+  for (const auto& [width, height, range_m] : {std::tuple{2, 2, 60.0f}, std::tuple{333, 97, 60.0f}, std::tuple{1024, 512, 4.0f}}) {
+    SCOPED_TRACE(std::to_string(width) + " x " + std::to_string(height));
+    const Panorama pano(width, height);
+    RenderOptions packets, reference = referenceKernel();
+    packets.max_range_m = reference.max_range_m = range_m;
+    expectSameFrame(pano.render(w.scene, T_W_C, packets), pano.render(w.scene, T_W_C, reference));
+  }
+  MeiIntrinsics k;
+  k.xi = 1.1;
+  k.k1 = -0.03;
+  k.p1 = 0.001;
+  const MeiCamera fisheye(k);
+  for (const Isometry3d& T_C_F : {frontFisheyeFromCamera(), backFisheyeFromCamera()}) {
+    const CameraFrame reference = fisheye.render(w.scene, T_W_C * T_C_F, referenceKernel());
+    EXPECT_GT(cv::countNonZero(reference.depth == std::numeric_limits<float>::infinity()), 0)
+        << "the image circle should leave background corners";
+    expectSameFrame(fisheye.render(w.scene, T_W_C * T_C_F), reference);
+  }
+}
+
+TEST(RenderParity, ChannelMasksLeaveOutOnlyWhatTheySay) {
+  const sim::SimWorld w = sim::buildWorld(sim::loadBuiltinScene("factory_a"));
+  const sim::SpotParams spot = sim::SpotParams::forProfile(w.spec.profile);
+  const Isometry3d T_W_C = cameraPoses(w, spot, 0).front();
+  const Panorama pano(512, 256);
+  const CameraFrame all = pano.render(w.scene, T_W_C, referenceKernel());
+  for (const RenderKernel kernel : {RenderKernel::kPackets, RenderKernel::kPerPixel}) {
+    for (uint8_t channels = 0; channels <= kAllChannels; ++channels) {
+      SCOPED_TRACE(std::to_string(channels));
+      RenderOptions o;
+      o.channels = channels;
+      o.kernel = kernel;
+      const CameraFrame f = pano.render(w.scene, T_W_C, o);
+      EXPECT_EQ(differingPixels(f.rgb, (channels & kRgbChannel) ? all.rgb : cv::Mat()), 0);
+      EXPECT_EQ(differingPixels(f.instance, (channels & kInstanceChannel) ? all.instance : cv::Mat()), 0);
+      EXPECT_EQ(differingPixels(f.depth, (channels & kDepthChannel) ? all.depth : cv::Mat()), 0);
+    }
+  }
+  RenderOptions bad;
+  bad.channels = 8;
+  EXPECT_THROW(pano.render(w.scene, T_W_C, bad), InvalidArgument);
+  bad = RenderOptions{};
+  bad.max_range_m = 0.0f;
+  EXPECT_THROW(pano.render(w.scene, T_W_C, bad), InvalidArgument);
+  bad.max_range_m = std::numeric_limits<float>::infinity();
+  EXPECT_THROW(MeiCamera(MeiIntrinsics{}).render(w.scene, T_W_C, bad), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace pose::sensors
