@@ -17,6 +17,12 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+/// What a mission's camera frames are rendered with: the instance image (masks, fusion) and
+/// RGB (key frames of the object models, the VLM's panorama, the observation images, the
+/// stream to a planning server), which nearly every frame may feed; nothing reads depth.
+const sensors::RenderOptions kMissionCameraOptions{
+    .channels = static_cast<uint8_t>(sensors::kRgbChannel | sensors::kInstanceChannel)};
+
 /// Index of the sample at or just before time t.
 size_t sampleIndex(double t_s, double period_s) {
   return static_cast<size_t>(std::floor(t_s / period_s + 1e-9));
@@ -147,7 +153,7 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
   // Renders a frame at state s and, with semantic mapping, fuses it with `scan`.
   auto cameraFrame = [&](const SpotState& s, const sensors::LidarScan& scan, double ts) {
     auto t0 = Clock::now();
-    sensors::CameraFrame frame = camera->render(world.scene, s.cameraPose(spot));
+    sensors::CameraFrame frame = camera->render(world.scene, s.cameraPose(spot), kMissionCameraOptions);
     r.camera_s += since(t0);
     masks.clear();
     if (semantic) {

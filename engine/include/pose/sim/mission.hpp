@@ -103,6 +103,7 @@ using ProgressFn = std::function<void(const TimeSample&, double wall_s)>;
 
 /// Called after every scan is inserted, with the map as it now is.
 using ScanFn = std::function<void(const map::OccupancyMap&, const SpotState&)>;
+/// Camera frames given to the hooks carry rgb and instance images; depth is not rendered.
 /// Called with the panorama rendered at each posture observation (k = 0, 1, ...).
 using ObservationFn = std::function<void(const sensors::CameraFrame&, int k)>;
 /// Called after each camera frame was fused, with the object models as they now are.
