@@ -4,8 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <bit>
-#include <climits>
-#include <cmath>
 #include <cstring>
 #include <random>
 #include <string>
@@ -73,28 +71,24 @@ TEST(RenderParity, PanoramaPacketsEqualPerPixelInEveryBuiltinScene) {
   EXPECT_GT(hit_pixels, frames * 1024 * 256) << "the frames should mostly see surfaces";
 }
 
-/// Largest distance in float ulps between two depth images' finite values (both must be
-/// finite or both infinite: a miss on one side counts as ulp distance INT_MAX).
-int maxDepthUlps(const cv::Mat& a, const cv::Mat& b, int* differing) {
-  int worst = 0;
-  *differing = 0;
-  for (int v = 0; v < a.rows; ++v) {
-    for (int u = 0; u < a.cols; ++u) {
-      const float x = a.at<float>(v, u), y = b.at<float>(v, u);
-      if (std::bit_cast<int32_t>(x) == std::bit_cast<int32_t>(y)) continue;
-      ++*differing;
-      worst = std::max(worst, std::isfinite(x) && std::isfinite(y)
-                                  ? std::abs(std::bit_cast<int32_t>(x) - std::bit_cast<int32_t>(y))
-                                  : std::numeric_limits<int>::max());
+/// Pixels at which two frames differ in any channel.
+int differingPixelsAnyChannel(const CameraFrame& a, const CameraFrame& b) {
+  int n = 0;
+  for (int v = 0; v < a.depth.rows; ++v) {
+    for (int u = 0; u < a.depth.cols; ++u) {
+      n += std::memcmp(a.rgb.ptr(v, u), b.rgb.ptr(v, u), 3) != 0 ||
+           a.instance.at<int32_t>(v, u) != b.instance.at<int32_t>(v, u) ||
+           std::bit_cast<int32_t>(a.depth.at<float>(v, u)) != std::bit_cast<int32_t>(b.depth.at<float>(v, u));
     }
   }
-  return worst;
+  return n;
 }
 
-TEST(RenderParity, CoherentPacketsDifferOnlyInTheLastBitsOfAFewDepths) {
-  // The opt-in kernel: Embree's frustum traversal of coherent packets. On the built-in
-  // scenes it gives the reference's colours and ids, and depths a few float ulps away at a
-  // few pixels (where coplanar triangles of one mesh overlap); this pins that trade-off.
+TEST(RenderParity, CoherentPacketsDepartFromTheReferenceAtAFewPixels) {
+  // The opt-in kernel, Embree's frustum traversal of coherent packets, culls by a
+  // packet-wide distance: most departures are depths 1–3 float ulps off where coplanar
+  // triangles of one mesh overlap, and now and then a ray grazing an edge sees another
+  // surface. This pins how rare that is on these frames, and why it is not the default.
   const Panorama pano(1024, 512);
   RenderOptions coherent;
   coherent.kernel = RenderKernel::kCoherentPackets;
@@ -104,13 +98,9 @@ TEST(RenderParity, CoherentPacketsDifferOnlyInTheLastBitsOfAFewDepths) {
     const sim::SimWorld w = sim::buildWorld(sim::loadBuiltinScene(name));
     const sim::SpotParams spot = sim::SpotParams::forProfile(w.spec.profile);
     for (const Isometry3d& T_W_C : cameraPoses(w, spot, 1)) {
-      const CameraFrame reference = pano.render(w.scene, T_W_C, referenceKernel());
-      const CameraFrame f = pano.render(w.scene, T_W_C, coherent);
-      EXPECT_EQ(differingPixels(f.rgb, reference.rgb), 0);
-      EXPECT_EQ(differingPixels(f.instance, reference.instance), 0);
-      int differing = 0;
-      EXPECT_LE(maxDepthUlps(f.depth, reference.depth, &differing), 4);
-      EXPECT_LE(differing, 1024 * 512 / 1000) << "more than 0.1 % of the depths differ";
+      const int differing =
+          differingPixelsAnyChannel(pano.render(w.scene, T_W_C, coherent), pano.render(w.scene, T_W_C, referenceKernel()));
+      EXPECT_LE(differing, 1024 * 512 / 1000) << "more than 0.1 % of the pixels differ";
       differing_total += differing;
     }
   }

@@ -76,7 +76,8 @@ class MeshScene {
     kHybrid,
     /// Embree's frustum traversal for coherent packets (RTC_INTERSECT_CONTEXT_FLAG_COHERENT),
     /// ~2× faster on image tiles; it culls by a packet-wide distance and can end a ray a few
-    /// float ulps away from castRay() where coplanar triangles overlap.
+    /// float ulps away from castRay() where coplanar triangles overlap, or, grazing an edge,
+    /// on another surface.
     kCoherent,
   };
   /// Casts rays from one origin on the calling thread as packets of kPacketSize (Embree's

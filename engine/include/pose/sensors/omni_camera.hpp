@@ -39,8 +39,8 @@ enum CameraChannel : uint8_t {
 enum class RenderKernel {
   kPackets,          ///< 4 × 4-pixel blocks as packets of 16 rays, oneTBB over image tiles
   kPerPixel,         ///< one rtcIntersect1 per pixel (the reference; the camera before packets)
-  kCoherentPackets,  ///< kPackets with Embree's coherent traversal: faster, but depth may
-                     ///< differ from kPerPixel by a few float ulps at a few pixels (MeshScene)
+  kCoherentPackets,  ///< kPackets with Embree's coherent traversal: faster, but a few
+                     ///< pixels differ from kPerPixel (MeshScene::PacketTraversal::kCoherent)
 };
 
 struct RenderOptions {
