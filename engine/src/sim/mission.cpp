@@ -237,7 +237,9 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
       }
     }
     const double frac = seg.duration_s > 0 ? std::clamp((t_end - t) / seg.duration_s, 0.0, 1.0) : 1.0;
+    if (r.track.empty() || r.track.back().t_s < t) r.track.push_back({t, seg.from});
     state = seg.at(t_end - t);
+    r.track.push_back({t_end, state});
     dist = dist0 + frac * seg.distance_m();
     t = t_end;
     if (t >= o.time_limit_s - 1e-12 && !stop) {

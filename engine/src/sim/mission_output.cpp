@@ -139,7 +139,7 @@ void writeTopDownPng(const MissionResult& r, const SimWorld& world, const std::f
                   std::max(1, static_cast<int>(px_per_m / 10)));
   }
   std::vector<cv::Point> path_px;
-  for (const SpotState& s : r.path) path_px.push_back(pixel(s.x_m, s.y_m));
+  for (const TrackPoint& p : r.track) path_px.push_back(pixel(p.state.x_m, p.state.y_m));
   if (path_px.size() > 1) cv::polylines(img, path_px, false, cv::Scalar(200, 80, 0), 2, cv::LINE_AA);
   for (const ExecutedPosture& p : r.postures) {
     cv::drawMarker(img, pixel(p.state.x_m, p.state.y_m), cv::Scalar(0, 0, 230), cv::MARKER_STAR,
@@ -165,8 +165,14 @@ std::string trajectoryJson(const MissionResult& r, const SimWorld& world) {
                        {"min", {lo.x(), lo.y()}}, {"max", {hi.x(), hi.y()}}});
   }
   j["objects"] = objects;
+  // The driven track (every turn, drive and posture change), not straight lines between
+  // the scans' positions: the figure then shows where the robot went round obstacles.
   nlohmann::ordered_json path = nlohmann::ordered_json::array();
-  for (const SpotState& s : r.path) path.push_back({s.x_m, s.y_m});
+  for (const TrackPoint& p : r.track) {
+    if (path.empty() || path.back()[0] != p.state.x_m || path.back()[1] != p.state.y_m) {
+      path.push_back({p.state.x_m, p.state.y_m});
+    }
+  }
   j["path"] = path;
   nlohmann::ordered_json postures = nlohmann::ordered_json::array();
   for (const ExecutedPosture& p : r.postures) {

@@ -70,6 +70,12 @@ struct ExecutedPosture {
   SpotState state;  ///< base pose and the held posture
 };
 
+/// A point of the driven track: the state at time t_s.
+struct TrackPoint {
+  double t_s;
+  SpotState state;
+};
+
 struct MissionResult {
   std::string scene, method;
   uint64_t seed = 0;
@@ -84,6 +90,11 @@ struct MissionResult {
   std::optional<VlmReport> vlm;  ///< the source's VLM use (null: it uses none)
   std::vector<TimeSample> timeseries;  ///< up to t_end
   std::vector<SpotState> path;         ///< state at every scan
+  /// The motion as driven: the state at the start and at the end of every motion segment
+  /// (turns, drives, posture changes, holds), in time order. Between two points the state
+  /// changes linearly (yaw the shorter way round), so this is the exact trajectory; its
+  /// length up to t equals the timeseries' dist_m.
+  std::vector<TrackPoint> track;
   std::vector<ExecutedPosture> postures;
   std::vector<double> target_coverage; ///< per target when the loop stopped (truth.targets order)
   // Compute figures (wall clock; not part of the determinism contract).

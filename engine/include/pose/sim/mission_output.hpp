@@ -21,11 +21,12 @@ CycleTimeStats cycleTimeStats(std::vector<double> ms);
 /// end_reason and per-target coverage. `compute` holds the only wall-clock figures.
 std::string metricsJson(const MissionResult& r, const GroundTruth& truth);
 /// Top-down view: free floor light, occupied (0.1–2.5 m) dark, unknown grey; targets as
-/// black squares, the path in blue, executed postures as red stars. `px_per_m` scale.
+/// black squares, the driven track in blue, executed postures as red stars. `px_per_m` scale.
 void writeTopDownPng(const MissionResult& r, const SimWorld& world, const std::filesystem::path& path,
                      double px_per_m = 10.0);
-/// The scene's object footprints (axis-aligned, world frame), the path (x, y at every scan)
-/// and the executed postures, for trajectory figures (trajectory.json).
+/// The scene's object footprints (axis-aligned, world frame), the driven path (x, y of the
+/// track, MissionResult::track) and the executed postures, for trajectory figures
+/// (trajectory.json).
 std::string trajectoryJson(const MissionResult& r, const SimWorld& world);
 
 /// Writes timeseries.csv, topdown.png, trajectory.json, events.log, with semantic mapping
