@@ -51,7 +51,7 @@ pose_add_module(mapping
 pose_add_module(sim
   SOURCES src/sim/demo_world.cpp src/sim/scene_loader.cpp src/sim/mesh_import.cpp
           src/sim/sim_world.cpp src/sim/spot.cpp src/sim/ground_truth.cpp src/sim/tour.cpp
-          src/sim/mission.cpp src/sim/mission_output.cpp
+          src/sim/mission.cpp src/sim/mission_output.cpp src/sim/viewpoint_marks.cpp
   PUBLIC_DEPS pose::sensors pose::semantic pose::mapping
   PRIVATE_DEPS yaml-cpp assimp::assimp TBB::tbb nlohmann_json::nlohmann_json
                opencv_core opencv_imgproc opencv_imgcodecs)
@@ -79,6 +79,14 @@ pose_add_module(vlm
 pose_add_module(methods
   SOURCES src/methods/methods.cpp
   PUBLIC_DEPS pose::planning pose::sim pose::vlm)
+
+# Recordings of missions: MCAP files (our writer and reader of the published format) with
+# Foxglove's JSON schemas; no gRPC, nothing of the service.
+pose_add_module(record
+  SOURCES src/record/mcap_writer.cpp src/record/mcap_reader.cpp src/record/foxglove.cpp
+          src/record/mission_recorder.cpp
+  PUBLIC_DEPS pose::sim opencv_core
+  PRIVATE_DEPS nlohmann_json::nlohmann_json ZLIB::ZLIB opencv_imgcodecs)
 
 pose_add_module(eval
   SOURCES src/eval/suite.cpp

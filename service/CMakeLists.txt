@@ -8,7 +8,7 @@ add_library(pose_server STATIC server/planning_session.cpp server/server_state.c
             server/session_services.cpp server/query_services.cpp server/planning_server.cpp)
 target_include_directories(pose_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pose_server
-  PUBLIC pose_wire pose::methods pose::mapping gRPC::grpc++ nlohmann_json::nlohmann_json
+  PUBLIC pose_wire pose::methods pose::mapping pose::record gRPC::grpc++ nlohmann_json::nlohmann_json
   PRIVATE gRPC::grpc++_reflection pose_warnings)
 
 # The `pose` command line: local verbs, the server (`pose serve`) and the robot (`pose robot`).

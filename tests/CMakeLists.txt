@@ -47,9 +47,15 @@ pose_add_test(pose_eval_test
 add_dependencies(pose_eval_test pose)
 target_compile_definitions(pose_eval_test PRIVATE POSE_BINARY="$<TARGET_FILE:pose>")
 
+# Recordings: our MCAP writer and reader, the mission recorder, the driven track.
+pose_add_test(pose_record_test
+  SOURCES record/mcap_test.cpp record/mission_recording_test.cpp
+  DEPS pose::record pose::methods nlohmann_json::nlohmann_json)
+
 # The planning service: every RPC on loopback, missions through the server, restart.
 pose_add_test(pose_service_test
   SOURCES service/service_rpc_test.cpp service/service_mission_test.cpp service/wire_fuzz_test.cpp
+          service/service_recording_test.cpp
   DEPS pose_server pose_client nlohmann_json::nlohmann_json)
 add_dependencies(pose_service_test pose)
 target_compile_definitions(pose_service_test PRIVATE POSE_BINARY="$<TARGET_FILE:pose>"

@@ -46,6 +46,8 @@ struct SimArgs {
   std::string record_dir;    // also record the frames sent (replay with pose robot --replay)
   std::string replay_dir;    // stream a recording instead of running a mission
   bool save_snapshot = false;
+  std::string mcap_path;     // also record the mission to this MCAP file (pose/record)
+  bool server_record = false;  // ask the planning server to record the session (OpenSession.record_mcap)
 };
 void addSimOptions(CLI::App* cmd, SimArgs* args);
 int runSimWith(const SimArgs& args);

@@ -101,6 +101,7 @@ int runServedDemo(SimArgs a) {
   for (const char* stale : {"frames", "server", "vlm"}) fs::remove_all(out / stale);
   client::ServerProcess server("/proc/self/exe", out / "server", out / "server" / "state");
   a.server = "127.0.0.1:" + std::to_string(server.port());
+  if (a.mcap_path.empty()) a.mcap_path = (out / "mission.mcap").string();  // the robot's recording
   std::printf("pose demo: planning server `pose serve` on %s (log: %s)\n", a.server.c_str(), server.log().c_str());
   std::fflush(stdout);
   const int rc = runSimWith(a);

@@ -15,6 +15,7 @@
 #include "pose/core/error.hpp"
 #include "pose/map/map_export.hpp"
 #include "pose/methods/methods.hpp"
+#include "pose/record/mission_recorder.hpp"
 #include "pose/sim/mission_output.hpp"
 
 namespace pose::cli {
@@ -92,11 +93,13 @@ int runSim(const SimArgs& a) {
     if (a.method == "scripted") throw InvalidArgument("pose robot: the server runs planner methods, not scripted tours");
     rpc = std::make_unique<client::RobotClient>(clientOptions(a));
     connect(*rpc, a.server);
-    const v1::OpenSessionRequest open =
+    v1::OpenSessionRequest open =
         client::openRequestFor(world, a.robot_name, a.method, a.seed, options, a.vlm_provider);
+    open.set_record_mcap(a.server_record);
     const v1::Session session = rpc->open(open);
     std::printf("planning server %s: session %s (robot %s, method %s)\n", a.server.c_str(),
                 session.session_id().c_str(), session.robot_name().c_str(), session.method().c_str());
+    if (!session.recording_path().empty()) std::printf("  the server records it to %s\n", session.recording_path().c_str());
     auto tour = std::make_unique<client::RemoteTour>(*rpc, a.method, spot, world.class_names);
     remote = tour.get();
     if (!a.record_dir.empty()) recorder = std::make_unique<client::FrameRecorder>(a.record_dir, open);
@@ -139,8 +142,23 @@ int runSim(const SimArgs& a) {
   };
   sim::MissionHooks hooks{.progress = progress, .on_observation = observation};
   if (remote != nullptr) hooks.on_frame = remote->frameHook(recorder.get());
+  std::unique_ptr<record::MissionRecorder> mcap;
+  if (!a.mcap_path.empty()) {
+    mcap = std::make_unique<record::MissionRecorder>(a.mcap_path, spot, world.class_names);
+    hooks = mcap->hooks(hooks);
+  }
   const sim::MissionResult r = sim::runMission(world, truth, spot, *source, options, hooks);
   if (tty) std::printf("\n");
+  if (mcap) {
+    mcap->finish(r);
+    const record::MissionRecordingStats& st = mcap->stats();
+    std::printf("recorded %llu messages (%llu scans, %llu panoramas, %llu postures) in %s: %.1f MB, %.1f s to encode and write\n",
+                static_cast<unsigned long long>(st.file.messages),
+                static_cast<unsigned long long>(st.messages.count("/lidar/points") ? st.messages.at("/lidar/points") : 0),
+                static_cast<unsigned long long>(st.messages.count("/camera/panorama") ? st.messages.at("/camera/panorama") : 0),
+                static_cast<unsigned long long>(st.messages.count("/robot/posture") ? st.messages.at("/robot/posture") : 0),
+                a.mcap_path.c_str(), static_cast<double>(st.file.bytes) / 1e6, st.wall_s);
+  }
   if (rpc) {
     const v1::StreamSummary summary = rpc->finishStream();
     const v1::MapExport m = rpc->exportMap(false, !a.no_clouds, false);
@@ -239,6 +257,9 @@ void addSimOptions(CLI::App* cmd, SimArgs* a) {
                   "model) | openai | record | replay (or POSE_VLM_PROVIDER)");
   cmd->add_option("--vlm-url", a->vlm_url, "OpenAI-compatible base URL, e.g. http://127.0.0.1:8080/v1 (or POSE_VLM_BASE_URL)");
   cmd->add_option("--vlm-cache", a->vlm_cache, "record/replay JSONL cache (or POSE_VLM_CACHE)");
+  cmd->add_option("--mcap", a->mcap_path,
+                  "also record the mission to this MCAP file (scans, panoramas, poses, objects, planner events; "
+                  "opens in Foxglove)");
 }
 
 void addRobotOptions(CLI::App* cmd, SimArgs* a) {
@@ -249,6 +270,8 @@ void addRobotOptions(CLI::App* cmd, SimArgs* a) {
   cmd->add_option("--record", a->record_dir, "also write every frame sent to this folder");
   cmd->add_option("--replay", a->replay_dir, "stream a recorded folder instead of running a mission");
   cmd->add_flag("--save-snapshot", a->save_snapshot, "ask the server to keep this robot's map when done");
+  cmd->add_flag("--server-record", a->server_record,
+                "ask the server to record the session to <its --state-dir>/recordings/<session>.mcap");
 }
 
 CommandRunner addRobotCommand(CLI::App& app) {

@@ -19,7 +19,8 @@ struct ServerOptions {
   /// PEM files; both set: TLS only (plaintext clients cannot connect).
   std::string tls_cert_path, tls_key_path;
   /// Session snapshots: <state_dir>/robots/<robot_name>/{map.posemap, session.json};
-  /// VLM calls: <state_dir>/robots/<robot_name>/vlm/. Empty: nothing is saved.
+  /// VLM calls: <state_dir>/robots/<robot_name>/vlm/; sessions opened with record_mcap:
+  /// <state_dir>/recordings/<session_id>.mcap. Empty: nothing is saved.
   std::filesystem::path state_dir;
   /// Largest message the server accepts or sends. gRPC's default of 4 MiB is too small for
   /// a dense scan with its panorama (an OS-1-64 frame at 2048 columns with a 2048 x 1024 PNG

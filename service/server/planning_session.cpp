@@ -113,6 +113,33 @@ PlanningSession::PlanningSession(std::string id, SessionSettings settings)
   posture_options_ = config.posture;
   posture_mode_ = config.posture_mode;
   yaw_step_rad_ = config.yaw_step_rad;
+  if (!settings_.recording_path.empty()) {
+    std::filesystem::create_directories(std::filesystem::path(settings_.recording_path).parent_path());
+    recorder_ = std::make_unique<record::MissionRecorder>(settings_.recording_path, spot, settings_.brief.class_names);
+  }
+}
+
+PlanningSession::~PlanningSession() {
+  try {
+    finishRecording();
+  } catch (const std::exception&) {  // NOTE: a destructor must not throw; CloseSession reports it
+  }
+}
+
+void PlanningSession::recordFrameLocked(const DecodedFrame& d) {
+  if (d.T_W_B) recorder_->addBodyPose(d.t_s, *d.T_W_B);
+  if (d.has_cloud) recorder_->addScan(d.t_s, d.T_W_L, d.scan.points_W);
+  if (d.has_image) recorder_->addPanorama(d.t_s, d.rgb, d.T_W_C);
+  if (d.has_masks && mapper_.objects() != nullptr) recorder_->addObjects(d.t_s, *mapper_.objects());
+}
+
+void PlanningSession::finishRecording() {
+  std::lock_guard lock(mu_);
+  if (!recorder_) return;
+  recorder_->addEvents(planner_->events());
+  if (mapper_.objects() != nullptr) recorder_->addObjects(last_t_s_, *mapper_.objects(), /*oriented=*/true);
+  recorder_->close();
+  recorder_.reset();
 }
 
 v1::Session PlanningSession::describe() const {
@@ -126,6 +153,7 @@ v1::Session PlanningSession::describe() const {
   s.mutable_opened()->set_nanos(static_cast<int32_t>(opened_unix_ms_ % 1000) * 1000000);
   s.set_frames(frames_);
   s.set_resumed(resumed_);
+  s.set_recording_path(settings_.recording_path);
   return s;
 }
 
@@ -135,12 +163,13 @@ DecodedFrame PlanningSession::decode(const v1::SensorFrame& f) const {
     throw InvalidArgument("mission_time_s must be finite and >= 0");
   }
   d.t_s = f.mission_time_s();
-  if (f.has_body_pose()) (void)wire::fromWire(f.body_pose(), "body_pose");  // validated, not needed to map
+  if (f.has_body_pose()) d.T_W_B = wire::fromWire(f.body_pose(), "body_pose");  // not needed to map; recorded
   if (f.has_cloud()) {
     d.has_cloud = true;
     d.scan.points_W = wire::decodePoints(f.cloud(), "cloud");
     if (!f.cloud().has_sensor_pose()) throw InvalidArgument("cloud.sensor_pose is not set (the rays' origin)");
-    d.scan.origin_W = wire::fromWire(f.cloud().sensor_pose(), "cloud.sensor_pose").translation();
+    d.T_W_L = wire::fromWire(f.cloud().sensor_pose(), "cloud.sensor_pose");
+    d.scan.origin_W = d.T_W_L.translation();
   }
   if (f.images_size() > 0) {
     const v1::Image& im = f.images(0);
@@ -186,6 +215,8 @@ size_t PlanningSession::mapFrame(const DecodedFrame& d) {
       have_frame_ = true;
       if (d.has_masks && mapper_.semantic()) mapper_.fuseFrame(d.scan, d.rgb, d.instance, d.T_W_C, d.masks, d.t_s);
     }
+    if (recorder_) recordFrameLocked(d);
+    last_t_s_ = std::max(last_t_s_, d.t_s);
     ++frames_;
     notifyLocked(&ready);
   }

@@ -18,6 +18,7 @@
 
 #include "pose/mapping/frame_mapper.hpp"
 #include "pose/methods/methods.hpp"
+#include "pose/record/mission_recorder.hpp"
 #include "pose/v1/pose.pb.h"
 
 namespace pose::service {
@@ -30,6 +31,8 @@ struct SessionSettings {
   bool occupancy_only = false;
   /// VLM calls are saved under this folder ("" = not saved).
   std::string vlm_log_dir;
+  /// The session is recorded to this MCAP file (OpenSession.record_mcap; "" = not recorded).
+  std::string recording_path;
 };
 
 /// The settings an OpenSession request asks for; throws InvalidArgument naming the field.
@@ -38,8 +41,10 @@ SessionSettings settingsFromRequest(const v1::OpenSessionRequest& request);
 /// A frame decoded and validated, ready to map.
 struct DecodedFrame {
   double t_s = 0.0;
+  std::optional<Isometry3d> T_W_B;  ///< body pose, when the frame has one
   bool has_cloud = false;
   sensors::LidarScan scan;      ///< origin_W and points_W (what the mapper takes)
+  Isometry3d T_W_L = Isometry3d::Identity();  ///< the cloud's sensor pose
   bool has_image = false;
   cv::Mat rgb;                  ///< CV_8UC3
   Isometry3d T_W_C = Isometry3d::Identity();
@@ -52,6 +57,8 @@ class PlanningSession {
  public:
   /// Throws InvalidArgument for settings the planner refuses (unknown method, ...).
   PlanningSession(std::string id, SessionSettings settings);
+  /// Finishes the recording, if any (finishRecording; errors are swallowed here).
+  ~PlanningSession();
 
   const std::string& id() const { return id_; }
   const SessionSettings& settings() const { return settings_; }
@@ -98,6 +105,9 @@ class PlanningSession {
   /// Throws FormatError for a corrupt one.
   bool loadSnapshot(const std::filesystem::path& dir);
   bool resumed() const { return resumed_; }
+  /// With a recording: writes the planner's events and viewpoints and the final object
+  /// models, and closes the file. Idempotent. Throws IoError.
+  void finishRecording();
 
  private:
   struct Waiter {
@@ -106,6 +116,7 @@ class PlanningSession {
     std::function<void(bool)> ready;
   };
   void notifyLocked(std::vector<std::function<void(bool)>>* ready);
+  void recordFrameLocked(const DecodedFrame& d);
 
   const std::string id_;
   const SessionSettings settings_;
@@ -113,6 +124,7 @@ class PlanningSession {
   mutable std::mutex mu_;
   mapping::FrameMapper mapper_;
   std::unique_ptr<methods::PlannerTour> planner_;
+  std::unique_ptr<record::MissionRecorder> recorder_;  ///< null unless recording_path is set
   planning::PostureGridOptions posture_options_;
   planning::PostureMode posture_mode_ = planning::PostureMode::kLevel;
   double yaw_step_rad_ = 0.0;
@@ -120,6 +132,7 @@ class PlanningSession {
   sensors::CameraFrame last_frame_;
   bool have_frame_ = false;
   uint64_t frames_ = 0;
+  double last_t_s_ = 0.0;  ///< mission time of the latest frame
   bool resumed_ = false;
   std::string end_reason_;
   uint64_t tour_version_ = 0;

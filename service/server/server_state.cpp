@@ -68,7 +68,12 @@ std::shared_ptr<PlanningSession> ServerState::open(const v1::OpenSessionRequest&
   }
   // Built (and its snapshot read) outside the lock; checked again where it is registered, so
   // two concurrent opens for one robot cannot both succeed.
-  auto session = std::make_shared<PlanningSession>(settings.robot_name + "-" + std::to_string(n), settings);
+  const std::string id = settings.robot_name + "-" + std::to_string(n);
+  if (request.record_mcap()) {
+    if (options_.state_dir.empty()) throw InvalidArgument("record_mcap: this server has no --state-dir to record to");
+    settings.recording_path = (options_.state_dir / "recordings" / (id + ".mcap")).string();
+  }
+  auto session = std::make_shared<PlanningSession>(id, settings);
   if (request.resume() && !dir.empty()) session->loadSnapshot(dir);
   std::lock_guard lock(mu_);
   refuseIfOpenLocked();
@@ -93,6 +98,7 @@ void ServerState::close(const std::string& session_id, bool save_snapshot) {
     if (dir.empty()) throw InvalidArgument("save_snapshot: this server has no --state-dir");
     s->saveSnapshot(dir);
   }
+  s->finishRecording();
   std::lock_guard lock(mu_);
   sessions_.erase(session_id);
 }

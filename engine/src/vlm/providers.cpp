@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pose/core/base64.hpp"
 #include "pose/core/error.hpp"
 
 namespace pose::vlm {
@@ -78,27 +79,7 @@ double modelLatencyS(CallKind kind, const Usage& u) {
   return 2.0 + 0.5 * p + 0.02 * c;
 }
 
-std::string base64Encode(const std::vector<uint8_t>& in) {
-  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((in.size() + 2) / 3 * 4);
-  size_t i = 0;
-  for (; i + 2 < in.size(); i += 3) {
-    const uint32_t v = (uint32_t{in[i]} << 16) | (uint32_t{in[i + 1]} << 8) | in[i + 2];
-    out += kAlphabet[(v >> 18) & 63];
-    out += kAlphabet[(v >> 12) & 63];
-    out += kAlphabet[(v >> 6) & 63];
-    out += kAlphabet[v & 63];
-  }
-  if (i < in.size()) {
-    const uint32_t v = (uint32_t{in[i]} << 16) | (i + 1 < in.size() ? uint32_t{in[i + 1]} << 8 : 0u);
-    out += kAlphabet[(v >> 18) & 63];
-    out += kAlphabet[(v >> 12) & 63];
-    out += i + 1 < in.size() ? kAlphabet[(v >> 6) & 63] : '=';
-    out += '=';
-  }
-  return out;
-}
+std::string base64Encode(const std::vector<uint8_t>& in) { return pose::base64Encode(in.data(), in.size()); }
 
 // ---- record / replay ----------------------------------------------------------------
 

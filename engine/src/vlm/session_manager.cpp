@@ -37,6 +37,19 @@ double maxStandoff(const VlmConfig& c) {
   return c.view.standoffs_m.empty() ? 5.0 : *std::max_element(c.view.standoffs_m.begin(), c.view.standoffs_m.end());
 }
 
+/// "5 (3.2, 4.1), 11 (5.0, 2.0)", or "none".
+std::string candidateList(const std::vector<const planning::SemanticCandidate*>& cs) {
+  if (cs.empty()) return "none";
+  std::string out;
+  for (const planning::SemanticCandidate* c : cs) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%s%d (%.1f, %.1f)", out.empty() ? "" : ", ", c->id, c->position_W.x(),
+                  c->position_W.y());
+    out += buf;
+  }
+  return out;
+}
+
 }  // namespace
 
 // ---- CallLog ------------------------------------------------------------------------
@@ -227,7 +240,23 @@ std::optional<std::vector<int>> SessionManager::keep(const planning::PruningCont
   for (size_t k = before; k < s.transitions().size(); ++k) {
     events_.emplace_back(ctx.t_s, "vlm object " + std::to_string(object.id()) + " " + s.transitions()[k]);
   }
-  return s.keep(ctx.t_s, object.centroid());
+  std::optional<std::vector<int>> kept = s.keep(ctx.t_s, object.centroid());
+  if (kept) logVerdict(ctx.t_s, object.id(), *kept, candidates);
+  return kept;
+}
+
+void SessionManager::logVerdict(double t_s, uint32_t object_id, const std::vector<int>& kept,
+                                const std::vector<planning::SemanticCandidate>& candidates) {
+  std::vector<const planning::SemanticCandidate*> keeps, prunes;
+  for (const planning::SemanticCandidate& c : candidates) {
+    (std::find(kept.begin(), kept.end(), c.id) != kept.end() ? keeps : prunes).push_back(&c);
+  }
+  std::string text = "vlm object " + std::to_string(object_id) + " verdict: keeps " + candidateList(keeps) +
+                     "; prunes " + candidateList(prunes);
+  std::string& last = last_verdict_[object_id];
+  if (text == last) return;
+  last = text;
+  events_.emplace_back(t_s, std::move(text));
 }
 
 const ObjectSession* SessionManager::session(uint32_t object_id) const {

@@ -70,6 +70,11 @@ class SessionManager : public planning::ViewpointPruner {
   ConsultFacts facts(const planning::PruningContext& ctx, const semantic::ObjectModel& object,
                      const std::vector<planning::SemanticCandidate>& candidates, std::vector<SectorImage>* images) const;
   void onCall(const CallRecord& r);
+  /// Logs "vlm object <id> verdict: keeps <id> (x, y), ...; prunes <id> (x, y), ..." (this
+  /// cycle's surviving candidates, kept or not) when it differs from the object's last one;
+  /// sim::viewpointMarks reads it back for the recordings and the 3D report.
+  void logVerdict(double t_s, uint32_t object_id, const std::vector<int>& kept,
+                  const std::vector<planning::SemanticCandidate>& candidates);
 
   VlmConfig config_;
   Provider& provider_;
@@ -80,6 +85,7 @@ class SessionManager : public planning::ViewpointPruner {
   std::vector<uint32_t> new_objects_;        ///< sessions opened in the previous cycle
   std::vector<uint32_t> opened_last_cycle_;  ///< sessions opened in this cycle
   std::vector<std::pair<double, std::string>> events_;
+  std::map<uint32_t, std::string> last_verdict_;  ///< per object, the last verdict line logged
   std::vector<std::pair<double, double>> tokens_at_;
   int64_t tokens_ = 0;
 };
