@@ -52,9 +52,10 @@ pose_add_module(sim
   SOURCES src/sim/demo_world.cpp src/sim/scene_loader.cpp src/sim/mesh_import.cpp
           src/sim/sim_world.cpp src/sim/spot.cpp src/sim/ground_truth.cpp src/sim/tour.cpp
           src/sim/mission.cpp src/sim/mission_output.cpp src/sim/viewpoint_marks.cpp
+          src/sim/view3d_data.cpp
   PUBLIC_DEPS pose::sensors pose::semantic pose::mapping
   PRIVATE_DEPS yaml-cpp assimp::assimp TBB::tbb nlohmann_json::nlohmann_json
-               opencv_core opencv_imgproc opencv_imgcodecs)
+               opencv_core opencv_imgproc opencv_imgcodecs ZLIB::ZLIB)
 # Built-in scenes are read from the source tree unless POSE_SCENES_DIR says otherwise.
 set_source_files_properties(src/sim/scene_loader.cpp PROPERTIES
   COMPILE_DEFINITIONS POSE_SOURCE_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")

@@ -23,6 +23,9 @@ packages=(
   python3-grpcio python3-protobuf python3-matplotlib
   # tests and benchmarks (OctoMap is a peer in tests and benchmarks only)
   libgtest-dev libgmock-dev libbenchmark-dev liboctomap-dev
+  # mission reports: three.js for the 3D view (copied beside report.html); headless Chromium
+  # opens the reports in the tests
+  libjs-three chromium
 )
 
 missing=()
@@ -31,6 +34,12 @@ for p in "${packages[@]}"; do
   status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
   [[ "$status" == "install ok installed" ]] || missing+=("$p")
 done
+# Node.js and npm run the reference MCAP reader in the tests (npm installs it into the build
+# folder). Debian's `nodejs` + `npm`, unless a node with npm is already there (a NodeSource
+# nodejs bundles npm and conflicts with Debian's npm package).
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  missing+=(nodejs npm)
+fi
 ((${#missing[@]} == 0)) && exit 0
 
 echo "pose: installing missing Debian packages: ${missing[*]}"

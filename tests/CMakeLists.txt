@@ -52,6 +52,44 @@ pose_add_test(pose_record_test
   SOURCES record/mcap_test.cpp record/mission_recording_test.cpp
   DEPS pose::record pose::methods nlohmann_json::nlohmann_json)
 
+# Independent readers of a mission's outputs (tests/record/*.cjs, *.py), on one short mission
+# (`pose sim --mcap` + run_report.py): the reference MCAP reader (npm @mcap/core, installed once
+# into build/npm with Foxglove's schemas) and headless Chromium opening report.html. Node and
+# Chromium are Debian packages (scripts/install-deps.sh): the tests never skip.
+find_program(POSE_NODE node PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+find_program(POSE_CHROMIUM chromium PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+set(POSE_RECORD_RUN ${CMAKE_CURRENT_BINARY_DIR}/record_mission)
+add_test(NAME record_npm_install
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record/npm_install.sh ${PROJECT_BINARY_DIR}/npm)
+set_tests_properties(record_npm_install PROPERTIES FIXTURES_SETUP pose_npm TIMEOUT 600)
+add_test(NAME record_mission
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record/make_mission.sh $<TARGET_FILE:pose> ${PROJECT_SOURCE_DIR}
+                 ${POSE_RECORD_RUN})
+set_tests_properties(record_mission PROPERTIES FIXTURES_SETUP pose_recorded_mission TIMEOUT 600)
+add_test(NAME record_mcap_reference_reader
+         COMMAND ${POSE_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/record/check_mcap.cjs ${POSE_RECORD_RUN})
+set_tests_properties(record_mcap_reference_reader PROPERTIES
+  FIXTURES_REQUIRED "pose_npm;pose_recorded_mission" TIMEOUT 300
+  ENVIRONMENT "NODE_PATH=${PROJECT_BINARY_DIR}/npm/node_modules")
+add_test(NAME record_report_chromium
+         COMMAND ${POSE_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/record/check_report.cjs ${POSE_RECORD_RUN}/report.html
+                 ${POSE_RECORD_RUN}/report_screenshot.png)
+set_tests_properties(record_report_chromium PROPERTIES
+  FIXTURES_REQUIRED pose_recorded_mission TIMEOUT 300 ENVIRONMENT "POSE_CHROMIUM=${POSE_CHROMIUM}")
+add_test(NAME record_suite_report
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record/make_suite_report.sh ${PROJECT_SOURCE_DIR} ${POSE_RECORD_RUN}
+                 ${CMAKE_CURRENT_BINARY_DIR}/record_suite)
+set_tests_properties(record_suite_report PROPERTIES
+  FIXTURES_REQUIRED pose_recorded_mission FIXTURES_SETUP pose_suite_report TIMEOUT 120)
+add_test(NAME record_suite_report_chromium
+         COMMAND ${POSE_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/record/check_report.cjs
+                 ${CMAKE_CURRENT_BINARY_DIR}/record_suite/report.html)
+set_tests_properties(record_suite_report_chromium PROPERTIES
+  FIXTURES_REQUIRED pose_suite_report TIMEOUT 300 ENVIRONMENT "POSE_CHROMIUM=${POSE_CHROMIUM}")
+add_test(NAME record_report_data
+         COMMAND ${POSE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/record/check_report_data.py ${POSE_RECORD_RUN})
+set_tests_properties(record_report_data PROPERTIES FIXTURES_REQUIRED pose_recorded_mission TIMEOUT 120)
+
 # The planning service: every RPC on loopback, missions through the server, restart.
 pose_add_test(pose_service_test
   SOURCES service/service_rpc_test.cpp service/service_mission_test.cpp service/wire_fuzz_test.cpp

@@ -1,6 +1,8 @@
 """Pieces shared by the suite report and the single-run report (matplotlib, Agg)."""
 import json
 import math
+import os
+import shutil
 
 import matplotlib
 
@@ -41,3 +43,55 @@ def draw_trajectory(ax, tr, colour, arrows=False):
     ax.set_xlim(-0.5, sx + 0.5)
     ax.set_ylim(-0.5, sy + 0.5)
     ax.set_aspect("equal")
+
+
+# The 3D view: three.js r111 from Debian's libjs-three (package `libjs-three`), copied beside
+# the report with our viewer so that the folder opens from file:// without network.
+THREE_DIR = "/usr/share/javascript/three"
+VIEW3D_JS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "view3d", "view3d.js")
+
+
+def copy_view3d_assets(d):
+    """Copies three.min.js, OrbitControls.js and view3d.js into d/js/; False when libjs-three is missing."""
+    sources = [os.path.join(THREE_DIR, "three.min.js"),
+               os.path.join(THREE_DIR, "examples", "js", "controls", "OrbitControls.js"), VIEW3D_JS]
+    if not all(os.path.exists(p) for p in sources):
+        print(f"report: no 3D view ({THREE_DIR} missing: install Debian's libjs-three)")
+        return False
+    os.makedirs(os.path.join(d, "js"), exist_ok=True)
+    for p in sources:
+        shutil.copyfile(p, os.path.join(d, "js", os.path.basename(p)))
+    return True
+
+
+def view3d_html(choices):
+    """The 3D view's section. choices: [(label, relative path of a view3d_data.js)], the first shown."""
+    if not choices:
+        return ""
+    options = "".join(f"<option value='{html_attr(path)}'>{html_attr(label)}</option>" for label, path in choices)
+    picker = "" if len(choices) == 1 else f"<p>Run: <select id='view3d-run'>{options}</select></p>"
+    return f"""<h2>3D view</h2>{picker}<div id='view3d'></div>
+<script src='js/three.min.js'></script><script src='js/OrbitControls.js'></script><script src='js/view3d.js'></script>
+<script>
+(function () {{
+  const box = document.getElementById('view3d'), pick = document.getElementById('view3d-run');
+  let view = null, tag = null;
+  function show(src) {{
+    if (view) view.dispose();
+    if (tag) tag.remove();
+    window.POSE_VIEW3D = undefined;
+    window.POSE_VIEW3D_STATUS = {{ready: false}};
+    tag = document.createElement('script');
+    tag.src = src;
+    tag.onload = async () => {{ view = await POSEView3D.mount(box, window.POSE_VIEW3D); }};
+    tag.onerror = () => {{ console.error('view3d: cannot load ' + src); }};
+    document.body.appendChild(tag);
+  }}
+  if (pick) pick.addEventListener('change', () => show(pick.value));
+  show({json.dumps(choices[0][1])});
+}})();
+</script>"""
+
+
+def html_attr(s):
+    return str(s).replace("&", "&amp;").replace("'", "&#39;").replace("<", "&lt;")

@@ -2,7 +2,8 @@
 """Report of one mission folder (pose sim / pose robot / pose demo output).
 
 usage: run_report.py DIR [PAPER_JSON]
-writes DIR/coverage.png, DIR/trajectory.png and DIR/report.html; prints a summary table
+writes DIR/coverage.png, DIR/trajectory.png and DIR/report.html (with the 3D view of
+DIR/view3d_data.js: three.js and the viewer are copied into DIR/js/); prints a summary table
 (with the paper's Table I/II row for the same scene and method when PAPER_JSON has one).
 Needs Debian's python3-matplotlib (run with /usr/bin/python3).
 """
@@ -11,7 +12,7 @@ import html
 import os
 import sys
 
-from report_common import COLOURS, draw_trajectory, load, plt
+from report_common import COLOURS, copy_view3d_assets, draw_trajectory, load, plt, view3d_html
 
 ROWS = [("t_eff_s", "t_eff [s]", "{:.0f}"), ("l_eff_m", "L_eff [m]", "{:.1f}"), ("n_post", "N_post", "{:.0f}"),
         ("c_o", "C_o", "{:.3f}"), ("c_s", "C_s", "{:.3f}"), ("tokens_k", "Tokens [k]", "{:.1f}"),
@@ -112,6 +113,8 @@ def main():
                      f'{vlm["sessions"]} sessions, {vlm["consults"]} consults, {vlm["heartbeats"]} heartbeats, '
                      f'{vlm["arrivals"]} arrival calls, {vlm["failed_calls"]} failed; tokens '
                      f'{"estimated" if vlm["tokens_estimated"] else "as reported"}.</p>')
+    if os.path.exists(os.path.join(d, "view3d_data.js")) and copy_view3d_assets(d):
+        parts.append(view3d_html([(f'{m["scene"]} / {m["method"]} / seed {m["seed"]}', "view3d_data.js")]))
     parts.append("<h2>Coverage over time</h2><img src='coverage.png'>")
     if os.path.exists(os.path.join(d, "trajectory.png")):
         parts.append("<h2>Trajectory and postures</h2><img src='trajectory.png'>")
@@ -120,9 +123,14 @@ def main():
     if frames:
         parts.append("<h2>Posture observations (first panoramas)</h2><div class='frames'>" +
                      "".join(f"<img src='{html.escape(os.path.relpath(p, d))}'>" for p in frames) + "</div>")
-    links = [f"<a href='{p}'>{p}</a>" for p in ["metrics.json", "timeseries.csv", "events.log", "objects.json", *plys]
+    links = [f"<a href='{p}'>{p}</a>" for p in ["metrics.json", "timeseries.csv", "events.log", "objects.json",
+                                                  "mission.mcap", *plys]
              if os.path.exists(os.path.join(d, p))]
-    parts.append("<h2>Files</h2><p>" + " · ".join(links) + "</p></body></html>")
+    parts.append("<h2>Files</h2><p>" + " · ".join(links) + "</p>")
+    if os.path.exists(os.path.join(d, "mission.mcap")):
+        parts.append("<p><small>mission.mcap: the recording (scans, panoramas, poses, objects, planner events); "
+                     "open it in Foxglove (app.foxglove.dev or the desktop app: Open local file).</small></p>")
+    parts.append("</body></html>")
     with open(os.path.join(d, "report.html"), "w") as f:
         f.write("\n".join(parts))
     print(f"\nrun_report: wrote {d}/report.html, coverage.png, trajectory.png")

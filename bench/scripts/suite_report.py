@@ -2,7 +2,8 @@
 """Figures and report of a `pose bench --suite paper` folder, drawn from its JSON.
 
 usage: suite_report.py DIR [PAPER_JSON]
-writes DIR/fig_coverage.png, DIR/fig_trajectories.png, DIR/report.html
+writes DIR/fig_coverage.png, DIR/fig_trajectories.png, DIR/report.html (with a 3D view of each
+method's median-C_o run per scene; three.js and the viewer are copied into DIR/js/)
 Needs Debian's python3-matplotlib (run with /usr/bin/python3).
 """
 import html
@@ -10,7 +11,7 @@ import json
 import os
 import sys
 
-from report_common import COLOURS, draw_trajectory, load, plt
+from report_common import COLOURS, copy_view3d_assets, draw_trajectory, load, plt, view3d_html
 LABELS = {"auc_o": "AUC_o", "t_eff_s": "t_eff [s]", "l_eff_m": "L_eff [m]", "n_post": "N_post",
           "c_o": "C_o", "c_s": "C_s", "tokens_k": "Tokens [k]"}
 DECIMALS = {"t_eff_s": 0, "l_eff_m": 0, "n_post": 1, "tokens_k": 1}
@@ -124,6 +125,14 @@ def main():
         parts.append(f"<p><small>Paper values: {html.escape(paper['source'])}</small></p>")
     parts.append("<h2>Coverage over time</h2><img src='fig_coverage.png'>")
     parts.append("<h2>Trajectories</h2><img src='fig_trajectories.png'>")
+    views = []
+    for sc in suite["scenes"]:
+        for m in sc["methods"]:
+            data = os.path.join(m["median_run_dir"], "view3d_data.js") if m["median_run_dir"] else ""
+            if data and os.path.exists(data):
+                views.append((f'{sc["scene"]} / {m["method"]} (median-C_o run)', os.path.relpath(data, d)))
+    if views and copy_view3d_assets(d):
+        parts.append(view3d_html(views))
     parts.append("<h2>Runs</h2><table><tr><th>scene</th><th>method</th><th>seed</th><th>end</th><th>t_eff</th>"
                  "<th>C_o</th><th>N_post</th><th>folder</th></tr>")
     for r in suite["runs"]:

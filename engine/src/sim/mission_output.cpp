@@ -12,6 +12,7 @@
 #include "pose/core/error.hpp"
 #include "pose/map/map_export.hpp"
 #include "pose/semantic/object_export.hpp"
+#include "pose/sim/view3d_data.hpp"
 
 namespace pose::sim {
 namespace {
@@ -194,6 +195,7 @@ void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const Gr
   writeText(dir / "timeseries.csv", csv.str());
   writeTopDownPng(r, world, dir / "topdown.png");
   writeText(dir / "trajectory.json", trajectoryJson(r, world));
+  writeText(dir / "view3d_data.js", view3dDataJs(r, world));
   if (r.objects) {
     writeText(dir / "objects.json", semantic::objectsJson(*r.objects, world.class_names));
     if (clouds) semantic::writeObjectClouds(*r.objects, dir / "objects");

@@ -29,7 +29,8 @@ void writeTopDownPng(const MissionResult& r, const SimWorld& world, const std::f
 /// (trajectory.json).
 std::string trajectoryJson(const MissionResult& r, const SimWorld& world);
 
-/// Writes timeseries.csv, topdown.png, trajectory.json, events.log, with semantic mapping
+/// Writes timeseries.csv, topdown.png, trajectory.json, view3d_data.js (the 3D view's data,
+/// sim/view3d_data.hpp), events.log, with semantic mapping
 /// objects.json, with `clouds` also occupied_voxels.ply and objects.{ply,pcd} (tens of MB in
 /// the large scenes), and metrics.json last — a folder with metrics.json is complete.
 void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const GroundTruth& truth,
