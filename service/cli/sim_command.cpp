@@ -153,11 +153,10 @@ int runSim(const SimArgs& a) {
     mcap->finish(r);
     const record::MissionRecordingStats& st = mcap->stats();
     std::printf("recorded %llu messages (%llu scans, %llu panoramas, %llu postures) in %s: %.1f MB, %.1f s to encode and write\n",
-                static_cast<unsigned long long>(st.file.messages),
-                static_cast<unsigned long long>(st.messages.count("/lidar/points") ? st.messages.at("/lidar/points") : 0),
-                static_cast<unsigned long long>(st.messages.count("/camera/panorama") ? st.messages.at("/camera/panorama") : 0),
-                static_cast<unsigned long long>(st.messages.count("/robot/posture") ? st.messages.at("/robot/posture") : 0),
-                a.mcap_path.c_str(), static_cast<double>(st.file.bytes) / 1e6, st.wall_s);
+                static_cast<unsigned long long>(st.file.messages), static_cast<unsigned long long>(st.count("/lidar/points")),
+                static_cast<unsigned long long>(st.count("/camera/panorama")),
+                static_cast<unsigned long long>(st.count("/robot/posture")), a.mcap_path.c_str(),
+                static_cast<double>(st.file.bytes) / 1e6, st.wall_s);
   }
   if (rpc) {
     const v1::StreamSummary summary = rpc->finishStream();

@@ -137,7 +137,6 @@ void PlanningSession::finishRecording() {
   std::lock_guard lock(mu_);
   if (!recorder_) return;
   recorder_->addEvents(planner_->events());
-  if (mapper_.objects() != nullptr) recorder_->addObjects(last_t_s_, *mapper_.objects(), /*oriented=*/true);
   recorder_->close();
   recorder_.reset();
 }
@@ -216,7 +215,6 @@ size_t PlanningSession::mapFrame(const DecodedFrame& d) {
       if (d.has_masks && mapper_.semantic()) mapper_.fuseFrame(d.scan, d.rgb, d.instance, d.T_W_C, d.masks, d.t_s);
     }
     if (recorder_) recordFrameLocked(d);
-    last_t_s_ = std::max(last_t_s_, d.t_s);
     ++frames_;
     notifyLocked(&ready);
   }

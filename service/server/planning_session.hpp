@@ -105,8 +105,8 @@ class PlanningSession {
   /// Throws FormatError for a corrupt one.
   bool loadSnapshot(const std::filesystem::path& dir);
   bool resumed() const { return resumed_; }
-  /// With a recording: writes the planner's events and viewpoints and the final object
-  /// models, and closes the file. Idempotent. Throws IoError.
+  /// With a recording: writes the planner's events and viewpoints and closes the file.
+  /// Idempotent. Throws IoError.
   void finishRecording();
 
  private:
@@ -132,7 +132,6 @@ class PlanningSession {
   sensors::CameraFrame last_frame_;
   bool have_frame_ = false;
   uint64_t frames_ = 0;
-  double last_t_s_ = 0.0;  ///< mission time of the latest frame
   bool resumed_ = false;
   std::string end_reason_;
   uint64_t tour_version_ = 0;

@@ -88,9 +88,11 @@ std::string log(double t_s, int level, const std::string& message, const std::st
       .dump();
 }
 
-std::string sceneUpdate(double t_s, const std::vector<SceneEntity>& entities, bool delete_all) {
+std::string sceneUpdate(double t_s, const std::vector<SceneEntity>& entities, const std::vector<std::string>& deleted_ids) {
   Json deletions = Json::array();
-  if (delete_all) deletions.push_back({{"timestamp", time(t_s)}, {"type", 1}, {"id", ""}});  // 1: ALL
+  for (const std::string& id : deleted_ids) {
+    deletions.push_back({{"timestamp", time(t_s)}, {"type", 0}, {"id", id}});  // 0: MATCHING_ID
+  }
   Json out = Json::array();
   for (const SceneEntity& e : entities) {
     Json cubes = Json::array(), arrows = Json::array(), texts = Json::array();

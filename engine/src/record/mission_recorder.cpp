@@ -145,24 +145,21 @@ void MissionRecorder::addPosture(double t_s, const Isometry3d& T_W_B) {
   write("/robot/posture", t_s, foxglove::poseInFrame(t_s, kWorld, T_W_B));
 }
 
-void MissionRecorder::addObjects(double t_s, const semantic::ObjectMap& objects, bool oriented) {
+void MissionRecorder::addObjects(double t_s, const semantic::ObjectMap& objects) {
   ScopedTimer timer(&stats_.wall_s);
   std::vector<foxglove::SceneEntity> entities;
+  std::map<uint32_t, size_t> now;
   for (const auto& o : objects.objects()) {
+    now[o->id()] = o->voxelCount();
+    const auto sent = objects_sent_.find(o->id());
+    if (sent != objects_sent_.end() && sent->second == o->voxelCount()) continue;  // unchanged
     foxglove::SceneEntity e;
     e.id = "object/" + std::to_string(o->id());
     foxglove::SceneCube cube;
     cube.color = objectColor(o->id());
-    if (oriented) {
-      const semantic::OrientedBox b = o->orientedBox();
-      cube.pose = translation(b.center);
-      cube.pose.linear() = b.axes;
-      cube.size = b.size;
-    } else {
-      const AlignedBox3d b = o->box();
-      cube.pose = translation(b.center());
-      cube.size = b.sizes();
-    }
+    const AlignedBox3d b = o->box();
+    cube.pose = translation(b.center());
+    cube.size = b.sizes();
     const double top = cube.pose.translation().z() + 0.5 * cube.size.z();
     e.cubes.push_back(cube);
     foxglove::SceneText label;
@@ -172,7 +169,13 @@ void MissionRecorder::addObjects(double t_s, const semantic::ObjectMap& objects,
     e.texts.push_back(label);
     entities.push_back(std::move(e));
   }
-  write("/objects", t_s, foxglove::sceneUpdate(t_s, entities, /*delete_all=*/true));
+  std::vector<std::string> deleted;
+  for (const auto& [id, voxels] : objects_sent_) {
+    if (now.count(id) == 0) deleted.push_back("object/" + std::to_string(id));
+  }
+  objects_sent_ = std::move(now);
+  if (entities.empty() && deleted.empty()) return;
+  write("/objects", t_s, foxglove::sceneUpdate(t_s, entities, deleted));
 }
 
 void MissionRecorder::addCoverage(const sim::TimeSample& s) {
@@ -216,7 +219,6 @@ void MissionRecorder::addEvents(const std::vector<std::pair<double, std::string>
 void MissionRecorder::finish(const sim::MissionResult& r) {
   if (writer_.closed()) return;
   addEvents(r.events);
-  if (r.objects) addObjects(r.t_end_s, *r.objects, /*oriented=*/true);
   close();
 }
 

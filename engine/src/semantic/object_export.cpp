@@ -11,12 +11,29 @@
 
 namespace pose::semantic {
 
+std::vector<OrientedBox> orientedBoxes(const ObjectMap& objects) {
+  std::vector<OrientedBox> boxes;
+  boxes.reserve(objects.objects().size());
+  for (const auto& o : objects.objects()) boxes.push_back(o->orientedBox());
+  return boxes;
+}
+
 std::string objectsJson(const ObjectMap& objects, const std::vector<std::string>& class_names) {
+  return objectsJson(objects, class_names, orientedBoxes(objects));
+}
+
+std::string objectsJson(const ObjectMap& objects, const std::vector<std::string>& class_names,
+                        const std::vector<OrientedBox>& boxes) {
+  if (boxes.size() != objects.objects().size()) {
+    throw InvalidArgument("objectsJson: " + std::to_string(boxes.size()) + " oriented boxes for " +
+                          std::to_string(objects.objects().size()) + " objects");
+  }
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
-  for (const auto& o : objects.objects()) {
+  for (size_t i = 0; i < objects.objects().size(); ++i) {
+    const auto& o = objects.objects()[i];
     const Vector3d c = o->centroid();
     const AlignedBox3d b = o->box();
-    const OrientedBox obb = o->orientedBox();
+    const OrientedBox& obb = boxes[i];
     nlohmann::ordered_json sectors = nlohmann::ordered_json::array();
     for (size_t s = 0; s < o->sectors().size(); ++s) {
       const SectorStats& st = o->sectors()[s];

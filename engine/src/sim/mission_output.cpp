@@ -195,9 +195,11 @@ void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const Gr
   writeText(dir / "timeseries.csv", csv.str());
   writeTopDownPng(r, world, dir / "topdown.png");
   writeText(dir / "trajectory.json", trajectoryJson(r, world));
-  writeText(dir / "view3d_data.js", view3dDataJs(r, world));
+  const std::vector<semantic::OrientedBox> boxes = r.objects ? semantic::orientedBoxes(*r.objects)
+                                                             : std::vector<semantic::OrientedBox>{};
+  writeText(dir / "view3d_data.js", view3dDataJs(r, world, boxes));
   if (r.objects) {
-    writeText(dir / "objects.json", semantic::objectsJson(*r.objects, world.class_names));
+    writeText(dir / "objects.json", semantic::objectsJson(*r.objects, world.class_names, boxes));
     if (clouds) semantic::writeObjectClouds(*r.objects, dir / "objects");
   }
   if (clouds) map::writeVoxelsPly(*r.map, map::VoxelState::kOccupied, dir / "occupied_voxels.ply");

@@ -35,8 +35,13 @@ nlohmann::ordered_json buffer(const std::vector<T>& values, const char* type, in
 
 }  // namespace
 
-std::string view3dDataJs(const MissionResult& r, const SimWorld& world) {
+std::string view3dDataJs(const MissionResult& r, const SimWorld& world, const std::vector<semantic::OrientedBox>& boxes) {
   if (!r.map) throw InvalidArgument("view3dDataJs: the mission result has no map");
+  const size_t n_objects = r.objects ? r.objects->objects().size() : 0;
+  if (boxes.size() != n_objects) {
+    throw InvalidArgument("view3dDataJs: " + std::to_string(boxes.size()) + " oriented boxes for " +
+                          std::to_string(n_objects) + " objects");
+  }
   nlohmann::ordered_json j;
   j["format"] = "pose-view3d";
   j["version"] = 1;
@@ -60,10 +65,11 @@ std::string view3dDataJs(const MissionResult& r, const SimWorld& world) {
   std::unordered_map<uint64_t, uint16_t> object_of;
   nlohmann::ordered_json objects = nlohmann::ordered_json::array();
   if (r.objects) {
-    for (const auto& o : r.objects->objects()) {
+    for (size_t i = 0; i < n_objects; ++i) {
+      const auto& o = r.objects->objects()[i];
       const std::string cls =
           o->classId() < world.class_names.size() ? world.class_names[o->classId()] : std::to_string(o->classId());
-      const semantic::OrientedBox b = o->orientedBox();
+      const semantic::OrientedBox& b = boxes[i];
       nlohmann::ordered_json axes = nlohmann::ordered_json::array();
       for (int c = 0; c < 3; ++c) axes.push_back({b.axes(0, c), b.axes(1, c), b.axes(2, c)});
       objects.push_back({{"id", o->id()},

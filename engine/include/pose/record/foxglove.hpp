@@ -56,9 +56,10 @@ struct SceneEntity {
   std::vector<SceneArrow> arrows;
   std::vector<SceneText> texts;
 };
-/// foxglove.SceneUpdate adding or replacing `entities` (lifetime 0: until replaced); with
-/// `delete_all` it first deletes every entity of the topic.
-std::string sceneUpdate(double t_s, const std::vector<SceneEntity>& entities, bool delete_all = false);
+/// foxglove.SceneUpdate adding or replacing `entities` (lifetime 0: until replaced), after
+/// deleting the entities named in `deleted_ids`.
+std::string sceneUpdate(double t_s, const std::vector<SceneEntity>& entities,
+                        const std::vector<std::string>& deleted_ids = {});
 
 /// Our JSON Schema for `name` (one of the names above, e.g. "foxglove.PointCloud", or
 /// "pose.CoverageSample"); throws InvalidArgument for another name.

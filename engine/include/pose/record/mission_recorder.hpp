@@ -8,8 +8,9 @@
 ///   /tf                 foxglove.FrameTransform   scan: world→base_link (the body, pitch and
 ///                                                 roll included), base_link→lidar, base_link→camera
 ///   /robot/posture      foxglove.PoseInFrame      executed posture (body pose at the hold)
-///   /objects            foxglove.SceneUpdate      fused camera frame: a box and label per
-///                                                 object model (axis-aligned; oriented at the end)
+///   /objects            foxglove.SceneUpdate      fused camera frame that changed an object model:
+///                                                 an axis-aligned box and label per changed model,
+///                                                 deletions for models merged away
 ///   /planner/viewpoints foxglove.SceneUpdate      VLM verdict or visit (sim::viewpointMarks):
 ///                                                 visited green, kept amber, pruned red
 ///   /planner/events     foxglove.Log              planner event (events.log)
@@ -46,6 +47,10 @@ struct MissionRecordingStats {
   std::map<std::string, uint64_t> messages;
   McapWriterStats file;
   double wall_s = 0.0;  ///< time spent encoding and writing (wall clock)
+  uint64_t count(const std::string& topic) const {
+    const auto it = messages.find(topic);
+    return it == messages.end() ? 0 : it->second;
+  }
 };
 
 class MissionRecorder {
@@ -70,15 +75,15 @@ class MissionRecorder {
   /// A panorama (BGR) taken from T_W_C: /tf base_link→camera, the JPEG on /camera/panorama.
   void addPanorama(double t_s, const cv::Mat& bgr, const Isometry3d& T_W_C);
   void addPosture(double t_s, const Isometry3d& T_W_B);
-  /// One box + label per object model; `oriented` uses the minimal oriented boxes (CGAL,
-  /// slower) instead of the axis-aligned ones.
-  void addObjects(double t_s, const semantic::ObjectMap& objects, bool oriented = false);
+  /// A box + label per object model that changed since the last call (grew, or is new),
+  /// and a deletion per model that is gone (merged); nothing when none changed. Boxes are
+  /// axis-aligned: the minimal oriented ones (CGAL) cost ~10 ms a model, too much per frame.
+  void addObjects(double t_s, const semantic::ObjectMap& objects);
   void addCoverage(const sim::TimeSample& s);
   /// Planner events: a Log message each, and the viewpoint marks they name.
   void addEvents(const std::vector<std::pair<double, std::string>>& events);
 
-  /// After runMission: the planner's events and viewpoints, the final object models
-  /// (oriented boxes), then closes the file.
+  /// After runMission: the planner's events and viewpoints, then closes the file.
   void finish(const sim::MissionResult& r);
   /// Closes the file (idempotent).
   void close();
@@ -96,6 +101,7 @@ class MissionRecorder {
   MissionRecorderOptions options_;
   std::map<std::string, uint16_t> channel_;  ///< by topic
   MissionRecordingStats stats_;
+  std::map<uint32_t, size_t> objects_sent_;  ///< object id → voxel count when last written
   bool have_body_ = false;
   Isometry3d T_W_B_ = Isometry3d::Identity();
   // Hook state: the fusion and posture of a scan come before the frame that carries its time.

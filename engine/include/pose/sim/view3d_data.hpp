@@ -15,12 +15,15 @@
 ///   track        float64 × 6  MissionResult::track: t, x, y, yaw, pitch, roll
 ///   timeseries   float64 × 5  t, c_o, c_s, dist_m, n_post
 #include <string>
+#include <vector>
 
+#include "pose/semantic/object_model.hpp"
 #include "pose/sim/mission.hpp"
 
 namespace pose::sim {
 
-/// The script text (see above). `r.map` must be set; objects are optional.
-std::string view3dDataJs(const MissionResult& r, const SimWorld& world);
+/// The script text (see above). `r.map` must be set; objects are optional. `boxes` are
+/// semantic::orientedBoxes(*r.objects) (empty without objects).
+std::string view3dDataJs(const MissionResult& r, const SimWorld& world, const std::vector<semantic::OrientedBox>& boxes);
 
 }  // namespace pose::sim
