@@ -5,6 +5,7 @@
 // instance image alone and all channels. items = rays (pixels).
 #include <benchmark/benchmark.h>
 
+#include "pose/methods/profile.hpp"
 #include "pose/sensors/omni_camera.hpp"
 #include "pose/sim/scene_spec.hpp"
 #include "pose/sim/sim_world.hpp"
@@ -15,9 +16,9 @@ namespace {
 
 void panorama(benchmark::State& state, sensors::RenderKernel kernel, uint8_t channels) {
   static const sim::SimWorld world = sim::buildWorld(sim::loadBuiltinScene("warehouse"));
-  const sim::SpotParams spot = sim::SpotParams::forProfile(world.spec.profile);
+  const sim::SpotParams spot = methods::builtinProfile(world.spec.profile).spot;
   const sim::PlanarPose& s = world.spec.starts.front();
-  const Isometry3d T_W_C = sim::SpotState{s.x_m, s.y_m, s.yaw_rad, 0.0, 0.0}.cameraPose(spot);
+  const Isometry3d T_W_C = sim::cameraPose(robot::BodyState{s.x_m, s.y_m, s.yaw_rad, 0.0, 0.0}, spot);
   const sensors::Panorama pano(1024, 512);
   sensors::RenderOptions options;
   options.kernel = kernel;

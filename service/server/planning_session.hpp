@@ -15,6 +15,7 @@
 
 #include "pose/mapping/frame_mapper.hpp"
 #include "pose/methods/methods.hpp"
+#include "pose/record/mission_recorder.hpp"
 #include "pose/sensors/omni_camera.hpp"
 #include "pose/v1/pose.pb.h"
 #include "server/frame_waiters.hpp"
@@ -27,6 +28,8 @@ class PlanningSession {
  public:
   /// Throws InvalidArgument for settings the planner refuses (unknown method, ...).
   PlanningSession(std::string id, SessionSettings settings);
+  /// Finishes the recording, if any (finishRecording; errors are swallowed here).
+  ~PlanningSession();
 
   const std::string& id() const { return id_; }
   const SessionSettings& settings() const { return settings_; }
@@ -76,8 +79,13 @@ class PlanningSession {
   /// Throws FormatError for a corrupt one.
   bool loadSnapshot(const std::filesystem::path& dir);
   bool resumed() const;
+  /// With a recording: writes the planner's events and viewpoints and closes the file.
+  /// Idempotent. Throws IoError.
+  void finishRecording();
 
  private:
+  void recordFrameLocked(const wire::DecodedFrame& d);
+
   const std::string id_;
   const SessionSettings settings_;
   const wire::FrameFormat frame_format_;
@@ -85,6 +93,7 @@ class PlanningSession {
   mutable std::mutex mu_;
   mapping::FrameMapper mapper_;
   std::unique_ptr<methods::PlannerTour> planner_;
+  std::unique_ptr<record::MissionRecorder> recorder_;  ///< null unless recording_path is set
   sensors::CameraFrame last_frame_;
   bool have_frame_ = false;
   uint64_t frames_ = 0;

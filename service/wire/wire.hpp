@@ -3,6 +3,7 @@
 /// server (decoding, with validation) and the clients (encoding). Every decoder throws
 /// InvalidArgument naming the message field that is wrong, so the server can answer
 /// INVALID_ARGUMENT with a readable reason.
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -85,7 +86,9 @@ struct FrameFormat {
 /// A sensor frame decoded and validated, ready to map.
 struct DecodedFrame {
   double t_s = 0.0;                   ///< the robot's mission clock
+  std::optional<Isometry3d> T_W_B;    ///< body pose, when the frame has one (not needed to map)
   bool has_cloud = false;
+  Isometry3d T_W_L = Isometry3d::Identity();  ///< the cloud's sensor pose
   Vector3d origin_W = Vector3d::Zero();  ///< the rays' origin (cloud.sensor_pose)
   std::vector<Vector3f> points_W;     ///< returns in the world frame
   bool has_image = false;

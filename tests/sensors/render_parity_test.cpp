@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "pose/methods/profile.hpp"
 #include "pose/core/error.hpp"
 #include "pose/core/rotation.hpp"
 #include "pose/sensors/omni_camera.hpp"
@@ -45,11 +46,11 @@ RenderOptions referenceKernel() {
 /// heading, body pitch and roll (as postures give them).
 std::vector<Isometry3d> cameraPoses(const sim::SimWorld& w, const sim::SpotParams& spot, int random_poses) {
   std::vector<Isometry3d> poses;
-  for (const sim::PlanarPose& s : w.spec.starts) poses.push_back(sim::SpotState{s.x_m, s.y_m, s.yaw_rad, 0, 0}.cameraPose(spot));
+  for (const sim::PlanarPose& s : w.spec.starts) poses.push_back(sim::cameraPose(robot::BodyState{s.x_m, s.y_m, s.yaw_rad, 0, 0}, spot));
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> x(0.6, w.spec.size_m.x() - 0.6), y(0.6, w.spec.size_m.y() - 0.6);
   std::uniform_real_distribution<double> yaw(-kPi, kPi), tilt(-20 * kDegToRad, 20 * kDegToRad);
-  for (int k = 0; k < random_poses; ++k) poses.push_back(sim::SpotState{x(rng), y(rng), yaw(rng), tilt(rng), tilt(rng)}.cameraPose(spot));
+  for (int k = 0; k < random_poses; ++k) poses.push_back(sim::cameraPose(robot::BodyState{x(rng), y(rng), yaw(rng), tilt(rng), tilt(rng)}, spot));
   return poses;
 }
 
@@ -59,7 +60,7 @@ TEST(RenderParity, PanoramaPacketsEqualPerPixelInEveryBuiltinScene) {
   for (const std::string& name : sim::builtinSceneNames()) {
     SCOPED_TRACE(name);
     const sim::SimWorld w = sim::buildWorld(sim::loadBuiltinScene(name));
-    const sim::SpotParams spot = sim::SpotParams::forProfile(w.spec.profile);
+    const sim::SpotParams spot = methods::builtinProfile(w.spec.profile).spot;
     for (const Isometry3d& T_W_C : cameraPoses(w, spot, 2)) {
       const CameraFrame reference = pano.render(w.scene, T_W_C, referenceKernel());
       expectSameFrame(pano.render(w.scene, T_W_C), reference);
@@ -96,7 +97,7 @@ TEST(RenderParity, CoherentPacketsDepartFromTheReferenceAtAFewPixels) {
   for (const std::string& name : {std::string("warehouse"), std::string("factory_a")}) {
     SCOPED_TRACE(name);
     const sim::SimWorld w = sim::buildWorld(sim::loadBuiltinScene(name));
-    const sim::SpotParams spot = sim::SpotParams::forProfile(w.spec.profile);
+    const sim::SpotParams spot = methods::builtinProfile(w.spec.profile).spot;
     for (const Isometry3d& T_W_C : cameraPoses(w, spot, 1)) {
       const int differing =
           differingPixelsAnyChannel(pano.render(w.scene, T_W_C, coherent), pano.render(w.scene, T_W_C, referenceKernel()));
@@ -109,7 +110,7 @@ TEST(RenderParity, CoherentPacketsDepartFromTheReferenceAtAFewPixels) {
 
 TEST(RenderParity, OddSizesShortRangesAndFisheyesEqualPerPixel) {
   const sim::SimWorld w = sim::buildWorld(sim::loadBuiltinScene("warehouse"));
-  const sim::SpotParams spot = sim::SpotParams::forProfile(w.spec.profile);
+  const sim::SpotParams spot = methods::builtinProfile(w.spec.profile).spot;
   const Isometry3d T_W_C = cameraPoses(w, spot, 1).back();
   // Sizes that are not multiples of the 4 × 4 blocks or the tiles; a range that cuts surfaces.
   for (const auto& [width, height, range_m] : {std::tuple{2, 2, 60.0f}, std::tuple{333, 97, 60.0f}, std::tuple{1024, 512, 4.0f}}) {
@@ -134,7 +135,7 @@ TEST(RenderParity, OddSizesShortRangesAndFisheyesEqualPerPixel) {
 
 TEST(RenderParity, ChannelMasksLeaveOutOnlyWhatTheySay) {
   const sim::SimWorld w = sim::buildWorld(sim::loadBuiltinScene("factory_a"));
-  const sim::SpotParams spot = sim::SpotParams::forProfile(w.spec.profile);
+  const sim::SpotParams spot = methods::builtinProfile(w.spec.profile).spot;
   const Isometry3d T_W_C = cameraPoses(w, spot, 0).front();
   const Panorama pano(512, 256);
   const CameraFrame all = pano.render(w.scene, T_W_C, referenceKernel());

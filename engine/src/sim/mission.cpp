@@ -306,7 +306,10 @@ void MissionRunner::advance(const MotionSegment& seg) {
     }
   }
   const double frac = seg.duration_s > 0 ? std::clamp((t_end - t_) / seg.duration_s, 0.0, 1.0) : 1.0;
+  std::vector<TrackPoint>& track = r_.outputs.track;
+  if (track.empty() || track.back().t_s < t_) track.push_back({t_, seg.from});
   state_ = seg.at(t_end - t_);
+  track.push_back({t_end, state_});
   dist_ = dist0 + frac * seg.distance_m();
   t_ = t_end;
   if (t_ >= options_.time_limit_s - 1e-12 && !stop_) {
