@@ -160,17 +160,17 @@ TEST(Mission, TrackIsThePathAsDrivenAndTheFiguresDrawIt) {
   const SimWorld world = oneTargetWorld();
   const SpotParams spot;
   const GroundTruth truth = buildGroundTruth(world, spot, {});
-  const std::vector<TourStep> steps = circleTour(-15 * kDegToRad);
+  const std::vector<robot::Command> steps = circleTour(-15 * kDegToRad);
   ScriptedTour tour(steps);
   const MissionResult r = runMission(world, truth, spot, tour, {});
-  ASSERT_GT(r.track.size(), steps.size());
+  ASSERT_GT(r.outputs.track.size(), steps.size());
   // Reference: the track's length up to each sample's time (linear between its points) is the
   // distance the mission counted.
-  for (const TimeSample& s : r.timeseries) {
+  for (const TimeSample& s : r.metrics.timeseries) {
     double length = 0.0;
-    for (size_t k = 1; k < r.track.size() && r.track[k - 1].t_s < s.t_s; ++k) {
-      const TrackPoint& a = r.track[k - 1];
-      const TrackPoint& b = r.track[k];
+    for (size_t k = 1; k < r.outputs.track.size() && r.outputs.track[k - 1].t_s < s.t_s; ++k) {
+      const TrackPoint& a = r.outputs.track[k - 1];
+      const TrackPoint& b = r.outputs.track[k];
       ASSERT_LE(a.t_s, b.t_s);
       const double f = b.t_s <= s.t_s || b.t_s == a.t_s ? 1.0 : (s.t_s - a.t_s) / (b.t_s - a.t_s);
       length += f * std::hypot(b.state.x_m - a.state.x_m, b.state.y_m - a.state.y_m);
@@ -180,18 +180,18 @@ TEST(Mission, TrackIsThePathAsDrivenAndTheFiguresDrawIt) {
   // Every corner of the tour is on the track and in trajectory.json's path; the scans alone
   // (1 Hz) miss corners where the turn takes less than a second.
   const nlohmann::json tj = nlohmann::json::parse(trajectoryJson(r, world));
-  for (const TourStep& step : steps) {
-    if (step.kind != TourStep::Kind::kMove) continue;
+  for (const robot::Command& step : steps) {
+    if (step.kind != robot::Command::Kind::kMove) continue;
     auto near = [&](double x, double y) { return std::hypot(x - step.x_m, y - step.y_m) < kLengthToleranceM; };
-    EXPECT_TRUE(std::any_of(r.track.begin(), r.track.end(), [&](const TrackPoint& p) { return near(p.state.x_m, p.state.y_m); }))
+    EXPECT_TRUE(std::any_of(r.outputs.track.begin(), r.outputs.track.end(), [&](const TrackPoint& p) { return near(p.state.x_m, p.state.y_m); }))
         << step.x_m << ", " << step.y_m;
     EXPECT_TRUE(std::any_of(tj["path"].begin(), tj["path"].end(), [&](const auto& p) { return near(p[0], p[1]); }))
         << step.x_m << ", " << step.y_m;
   }
   // Every posture is a point of the track at its time, with its pitch.
-  ASSERT_EQ(r.postures.size(), 8u);
-  for (const ExecutedPosture& p : r.postures) {
-    EXPECT_TRUE(std::any_of(r.track.begin(), r.track.end(), [&](const TrackPoint& q) {
+  ASSERT_EQ(r.outputs.postures.size(), 8u);
+  for (const ExecutedPosture& p : r.outputs.postures) {
+    EXPECT_TRUE(std::any_of(r.outputs.track.begin(), r.outputs.track.end(), [&](const TrackPoint& q) {
       return q.t_s == p.t_s && std::abs(q.state.pitch_rad - p.state.pitch_rad) < kAngleToleranceRad;
     })) << p.t_s;
   }
