@@ -9,7 +9,7 @@ function(pose_add_test name)
 endfunction()
 
 pose_add_test(pose_map_test
-  SOURCES map/occupancy_map_test.cpp map/map_snapshot_test.cpp
+  SOURCES map/occupancy_map_test.cpp map/map_snapshot_test.cpp map/block_summary_test.cpp
   DEPS pose::map)
 pose_add_test(pose_raycast_test
   SOURCES raycast/ray_walker_test.cpp raycast/scan_inserter_test.cpp

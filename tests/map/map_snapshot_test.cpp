@@ -62,7 +62,7 @@ TEST(MapSnapshotTest, RoundTripRestoresEveryVoxelAndOptions) {
   for (const BlockIndex& b : map.sortedBlockIndices()) {
     const OccupancyBlock* lb = loaded.findBlock(b);
     ASSERT_NE(lb, nullptr);
-    ASSERT_EQ(lb->log_odds, map.findBlock(b)->log_odds);
+    ASSERT_EQ(lb->log_odds(), map.findBlock(b)->log_odds());
   }
   // Same map, same bytes.
   const auto again = tempDir() / "roundtrip2.posemap";

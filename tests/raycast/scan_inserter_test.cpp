@@ -30,7 +30,7 @@ void expectMapsEqual(const map::OccupancyMap& a, const map::OccupancyMap& b) {
   ASSERT_EQ(a.numBlocks(), b.numBlocks());
   ASSERT_EQ(a.sortedBlockIndices(), b.sortedBlockIndices());
   for (const map::BlockIndex& i : a.sortedBlockIndices()) {
-    ASSERT_EQ(a.findBlock(i)->log_odds, b.findBlock(i)->log_odds) << i.transpose();
+    ASSERT_EQ(a.findBlock(i)->log_odds(), b.findBlock(i)->log_odds()) << i.transpose();
   }
 }
 

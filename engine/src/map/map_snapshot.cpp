@@ -41,7 +41,7 @@ std::string encodeSnapshot(const OccupancyMap& map) {
     w.put(static_cast<int32_t>(index.x()));
     w.put(static_cast<int32_t>(index.y()));
     w.put(static_cast<int32_t>(index.z()));
-    w.putBytes(map.findBlock(index)->log_odds.data(), kVoxelsPerBlock * sizeof(int16_t));
+    w.putBytes(map.findBlock(index)->log_odds().data(), kVoxelsPerBlock * sizeof(int16_t));
   }
   const uint32_t crc = crcOf(w.bytes().data() + kMagic.size(), w.bytes().size() - kMagic.size());
   w.put(crc);
@@ -113,8 +113,9 @@ OccupancyMap decodeSnapshot(std::string_view bytes, const std::string& file) {
     if (!keyInRange(index * kBlockSize)) {
       throw FormatError("map snapshot '" + file + "': " + field + " has an out-of-range index");
     }
-    OccupancyBlock& block = map.getOrCreateBlock(index);
-    r.getBytes(block.log_odds.data(), kVoxelsPerBlock * sizeof(int16_t), field);
+    std::array<int16_t, kVoxelsPerBlock> values;
+    r.getBytes(values.data(), kVoxelsPerBlock * sizeof(int16_t), field);
+    map.setBlock(index, values.data());  // keeps the block's summary exact
   }
   const size_t payload_end = r.offset();
   const auto stored_crc = r.get<uint32_t>("checksum");

@@ -1,6 +1,7 @@
 #include "pose/map/occupancy_map.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -11,6 +12,11 @@ namespace pose::map {
 namespace {
 
 double logit(double p) { return std::log(p / (1.0 - p)); }
+
+/// Block generations come from one process-wide counter, so a stamp is never reused, also
+/// across maps (a copy keeps its source's stamps, which then still mean the same contents).
+std::atomic<uint64_t> g_next_stamp{1};
+uint64_t nextStamp() { return g_next_stamp.fetch_add(1, std::memory_order_relaxed); }
 
 void requireProbability(double p, const char* field) {
   requireArgument(std::isfinite(p) && p > 0.0 && p < 1.0, "OccupancyMapOptions", field, p,
@@ -75,11 +81,89 @@ void OccupancyMap::copyFrom(const OccupancyMap& other) {
     blocks_.emplace(packed, std::make_unique<OccupancyBlock>(*block));
   }
   ++generation_;
+  last_write_stamp_ = other.last_write_stamp_;
 }
 
 void OccupancyMap::clear() {
   blocks_.clear();
   ++generation_;
+  last_write_stamp_ = nextStamp();
+}
+
+uint64_t OccupancyMap::beginWrite() {
+  last_write_stamp_ = nextStamp();
+  return last_write_stamp_;
+}
+
+BlockSummary OccupancyMap::summarize(const int16_t* log_odds) const {
+  // Branch-free counts (vectorised by the compiler); free is what is left.
+  int unknown = 0, occupied = 0, clamped = 0;
+  const int16_t thr = threshold_q_, cmin = clamp_min_q_;
+  for (int i = 0; i < kVoxelsPerBlock; ++i) {
+    const int16_t v = log_odds[i];
+    unknown += v == kUnknownLogOdds;
+    occupied += v >= thr;
+    clamped += (v == cmin) & (v < thr);
+  }
+  BlockSummary s;
+  s.unknown = static_cast<uint16_t>(unknown);
+  s.occupied = static_cast<uint16_t>(occupied);
+  s.clamped_free = static_cast<uint16_t>(clamped);
+  s.free = static_cast<uint16_t>(kVoxelsPerBlock - unknown - occupied - clamped);
+  return s;
+}
+
+void OccupancyMap::setVoxel(OccupancyBlock& block, int offset, int16_t value) {
+  int16_t& v = block.log_odds_[static_cast<size_t>(offset)];
+  if (v == value) return;
+  block.summary_.add(classOf(v), -1);
+  block.summary_.add(classOf(value), 1);
+  v = value;
+  block.generation_ = beginWrite();
+}
+
+OccupancyMap::BlockUpdateResult OccupancyMap::applyUpdates(OccupancyBlock& block, const uint8_t* codes,
+                                                           uint64_t stamp) {
+  BlockUpdateResult r;
+  int changed = 0;
+  auto& v = block.log_odds_;
+  for (int i = 0; i < kVoxelsPerBlock; ++i) {
+    const uint8_t c = codes[i];
+    if (c == 0) continue;
+    const bool hit = (c & 2) != 0;
+    const int16_t nv = updatedValue(v[static_cast<size_t>(i)], hit);
+    changed |= nv != v[static_cast<size_t>(i)];
+    v[static_cast<size_t>(i)] = nv;
+    (hit ? r.hits : r.misses) += 1;
+  }
+  r.changed = changed != 0;
+  if (r.changed) {
+    block.summary_ = summarize(v.data());
+    block.generation_ = stamp;
+  }
+  return r;
+}
+
+void OccupancyMap::setBlock(const BlockIndex& index, const int16_t* log_odds) {
+  OccupancyBlock& block = getOrCreateBlock(index);
+  std::copy(log_odds, log_odds + kVoxelsPerBlock, block.log_odds_.begin());
+  block.summary_ = summarize(block.log_odds_.data());
+  block.generation_ = beginWrite();
+}
+
+std::string OccupancyMap::checkSummaries() const {
+  for (const BlockIndex& index : sortedBlockIndices()) {
+    const OccupancyBlock& b = *findBlock(index);
+    const BlockSummary kept = b.summary(), counted = summarize(b.log_odds().data());
+    if (kept == counted) continue;
+    std::ostringstream os;
+    os << "block (" << index.x() << ", " << index.y() << ", " << index.z() << "): kept summary unknown/free/"
+       << "clamped/occupied = " << kept.unknown << "/" << kept.free << "/" << kept.clamped_free << "/"
+       << kept.occupied << ", voxels give " << counted.unknown << "/" << counted.free << "/"
+       << counted.clamped_free << "/" << counted.occupied;
+    return os.str();
+  }
+  return "";
 }
 
 bool OccupancyMap::tryKeyOf(const Vector3d& p_W, VoxelKey* key) const noexcept {
@@ -110,11 +194,6 @@ const OccupancyBlock* OccupancyMap::findBlock(const BlockIndex& index) const {
   return it == blocks_.end() ? nullptr : it->second.get();
 }
 
-OccupancyBlock* OccupancyMap::findBlock(const BlockIndex& index) {
-  const auto it = blocks_.find(packBlock(index));
-  return it == blocks_.end() ? nullptr : it->second.get();
-}
-
 OccupancyBlock& OccupancyMap::getOrCreateBlock(const BlockIndex& index) {
   auto [it, inserted] = blocks_.try_emplace(packBlock(index));
   if (inserted) {
@@ -137,7 +216,7 @@ void requireKeyInRange(const VoxelKey& key, const char* what) {
 int16_t OccupancyMap::rawLogOdds(const VoxelKey& key) const {
   if (!keyInRange(key)) return kUnknownLogOdds;
   const OccupancyBlock* block = findBlock(blockOf(key));
-  return block ? block->log_odds[voxelOffset(key)] : kUnknownLogOdds;
+  return block ? block->log_odds()[voxelOffset(key)] : kUnknownLogOdds;
 }
 
 VoxelState OccupancyMap::state(const VoxelKey& key) const { return stateOf(rawLogOdds(key)); }
@@ -150,13 +229,14 @@ double OccupancyMap::probability(const VoxelKey& key) const {
 
 void OccupancyMap::update(const VoxelKey& key, bool hit) {
   requireKeyInRange(key, "OccupancyMap::update");
-  int16_t& v = getOrCreateBlock(blockOf(key)).log_odds[voxelOffset(key)];
-  v = updatedValue(v, hit);
+  OccupancyBlock& block = getOrCreateBlock(blockOf(key));
+  const int offset = voxelOffset(key);
+  setVoxel(block, offset, updatedValue(block.log_odds_[static_cast<size_t>(offset)], hit));
 }
 
 void OccupancyMap::setRawLogOdds(const VoxelKey& key, int16_t value) {
   requireKeyInRange(key, "OccupancyMap::setRawLogOdds");
-  getOrCreateBlock(blockOf(key)).log_odds[voxelOffset(key)] = value;
+  setVoxel(getOrCreateBlock(blockOf(key)), voxelOffset(key), value);
 }
 
 std::vector<BlockIndex> OccupancyMap::sortedBlockIndices() const {
@@ -218,7 +298,7 @@ StateCounts OccupancyMap::countInBox(const AlignedBox3d& box_W) const {
         for (k.z() = first.z(); k.z() <= last.z(); ++k.z())
           for (k.y() = first.y(); k.y() <= last.y(); ++k.y())
             for (k.x() = first.x(); k.x() <= last.x(); ++k.x()) {
-              switch (stateOf(block->log_odds[voxelOffset(k)])) {
+              switch (stateOf(block->log_odds()[voxelOffset(k)])) {
                 case VoxelState::kUnknown: ++counts.unknown; break;
                 case VoxelState::kFree: ++counts.free; break;
                 case VoxelState::kOccupied: ++counts.occupied; break;
@@ -233,7 +313,7 @@ StateCounts OccupancyMap::countInBox(const AlignedBox3d& box_W) const {
 StateCounts OccupancyMap::countAll() const {
   StateCounts counts;
   for (const auto& entry : blocks_) {
-    for (int16_t v : entry.second->log_odds) {
+    for (int16_t v : entry.second->log_odds()) {
       switch (stateOf(v)) {
         case VoxelState::kUnknown: break;  // unallocated space is unbounded: not counted
         case VoxelState::kFree: ++counts.free; break;
@@ -265,14 +345,15 @@ OccupancyBlock& OccupancyMap::Accessor::block(const VoxelKey& key) {
 int16_t OccupancyMap::Accessor::rawLogOdds(const VoxelKey& key) {
   const uint64_t packed = packBlock(blockOf(key));
   if (packed == cached_packed_ && cached_block_ != nullptr) {
-    return cached_block_->log_odds[voxelOffset(key)];
+    return cached_block_->log_odds()[voxelOffset(key)];
   }
   // A miss is not cached (see class comment).
-  OccupancyBlock* found = map_->findBlock(blockOf(key));
-  if (found == nullptr) return kUnknownLogOdds;
+  const auto it = map_->blocks_.find(packed);
+  if (it == map_->blocks_.end()) return kUnknownLogOdds;
+  OccupancyBlock* found = it->second.get();
   cached_block_ = found;
   cached_packed_ = packed;
-  return found->log_odds[voxelOffset(key)];
+  return found->log_odds()[voxelOffset(key)];
 }
 
 }  // namespace pose::map

@@ -245,18 +245,16 @@ ScanInsertStats ScanInserter::insert(const Vector3d& origin_W,
   for (size_t i = 0; i < packed_blocks.size(); ++i) {
     blocks[i] = &map->getOrCreateBlock(map::unpackBlock(packed_blocks[i]));
   }
+  const uint64_t stamp = map->beginWrite();
   std::atomic<size_t> voxels_free{0}, voxels_occupied{0};
   forRange(blocks.size(), 16, parallel, [&](size_t begin, size_t end) {
     size_t n_free = 0, n_occ = 0;
     for (size_t i = begin; i < end; ++i) {
-      const uint8_t* marks = block_marks[i];
-      auto& log_odds = blocks[i]->log_odds;
-      for (int v = 0; v < map::kVoxelsPerBlock; ++v) {
-        if (marks[v] == 0) continue;
-        const bool hit = (marks[v] & DenseMarkWindow::kOccupiedBit) != 0;
-        log_odds[v] = map->updatedValue(log_odds[v], hit);
-        (hit ? n_occ : n_free) += 1;
-      }
+      // Marks are bit sets: kOccupiedBit (a hit) wins, kFreeBit alone is a miss; the map
+      // keeps the block's summary and generation.
+      const map::OccupancyMap::BlockUpdateResult r = map->applyUpdates(*blocks[i], block_marks[i], stamp);
+      n_free += static_cast<size_t>(r.misses);
+      n_occ += static_cast<size_t>(r.hits);
       if (dense) window.clearBlock(local_blocks[i]);
     }
     voxels_free += n_free;

@@ -255,7 +255,7 @@ void CoverageTracker::update(const map::OccupancyMap& map, const std::vector<uin
       uint32_t known = 0;
       for (int v = 0; v < map::kVoxelsPerBlock; ++v) {
         const bool in_v = (it->second[static_cast<size_t>(v >> 6)] >> (v & 63)) & 1u;
-        known += in_v && block->log_odds[static_cast<size_t>(v)] != map::kUnknownLogOdds;
+        known += in_v && block->log_odds()[static_cast<size_t>(v)] != map::kUnknownLogOdds;
       }
       uint32_t& before = known_in_block_[packed];
       known_total_ = known_total_ + known - before;  // known voxels never become unknown

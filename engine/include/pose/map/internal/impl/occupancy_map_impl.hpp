@@ -21,7 +21,7 @@ void OccupancyMap::forEachKnownVoxel(Fn&& fn) const {
   for (const BlockIndex& index : sortedBlockIndices()) {
     const OccupancyBlock& block = *blocks_.find(packBlock(index))->second;
     for (int i = 0; i < kVoxelsPerBlock; ++i) {
-      if (block.log_odds[i] != kUnknownLogOdds) fn(map::keyOf(index, i), block.log_odds[i]);
+      if (block.log_odds_[i] != kUnknownLogOdds) fn(map::keyOf(index, i), block.log_odds_[i]);
     }
   }
 }
