@@ -26,10 +26,11 @@ pose_add_module(map
   PRIVATE_DEPS ZLIB::ZLIB)
 
 pose_add_module(raycast
-  SOURCES src/raycast/scan_inserter.cpp src/raycast/ray_queries.cpp
+  SOURCES src/raycast/scan_inserter.cpp src/raycast/ray_queries.cpp src/raycast/reference_queries.cpp
           src/raycast/mesh_scene.cpp src/raycast/triangle_mesh.cpp
   PUBLIC_DEPS pose::map
   PRIVATE_DEPS TBB::tbb embree)
+target_include_directories(pose_raycast PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
 pose_add_module(sensors
   SOURCES src/sensors/lidar_model.cpp src/sensors/omni_camera.cpp src/sensors/fusion.cpp

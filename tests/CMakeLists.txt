@@ -13,7 +13,7 @@ pose_add_test(pose_map_test
   DEPS pose::map)
 pose_add_test(pose_raycast_test
   SOURCES raycast/ray_walker_test.cpp raycast/scan_inserter_test.cpp
-          raycast/ray_queries_test.cpp raycast/mesh_scene_test.cpp
+          raycast/ray_queries_test.cpp raycast/mesh_scene_test.cpp raycast/block_walk_test.cpp
   DEPS pose::raycast pose::sim)
 pose_add_test(pose_octomap_peer_test
   SOURCES raycast/octomap_peer_test.cpp

@@ -9,11 +9,19 @@
 #include <sstream>
 
 #include "pose/core/error.hpp"
+#include "pose/raycast/block_walk.hpp"
+#include "pose/raycast/internal/key_bitset.hpp"
 #include "pose/raycast/internal/voxel_marks.hpp"
-#include "pose/raycast/ray_walker.hpp"
+#include "raycast/internal/unknown_walk.hpp"
 
 namespace pose::raycast {
 namespace {
+
+using internal::clampedEnd;
+using internal::CountWindow;
+using internal::countWindow;
+using internal::unknownWalkEnd;
+using internal::walkUnknown;
 
 void requireOrigin(const map::OccupancyMap& map, const Vector3d& origin_W, const char* what) {
   if (!origin_W.allFinite()) {
@@ -44,16 +52,38 @@ bool clipRayToBox(const Vector3d& origin, const Vector3d& dir, const AlignedBox3
 
 namespace {
 
-/// Cuts `end` so that the key stays in range (rays near the edge of the key space).
-Vector3d clampedEnd(const map::OccupancyMap& map, const Vector3d& origin, const Vector3d& dir,
-                    double length) {
-  Vector3d end = origin + dir * length;
-  map::VoxelKey key;
-  while (!map.tryKeyOf(end, &key) && length > 0.0) {
-    length *= 0.5;
-    end = origin + dir * length;
-  }
-  return end;
+void requireDirection(const Vector3d& direction_W, const std::string& what) {
+  const double norm = direction_W.norm();
+  if (!(std::isfinite(norm) && norm > 0.0)) throw InvalidArgument(what + ": direction must be finite and non-zero");
+}
+
+/// castRay after validation: a two-level walk that crosses every block whose summary says
+/// the ray cannot stop in it (no occupied voxel; for kStop also no unknown one).
+RayCastResult castValidRay(MapBlocks& blocks, const Vector3d& origin_W, const Vector3d& direction_W,
+                           double max_range_m, UnknownPolicy policy) {
+  const map::OccupancyMap& map = blocks.map();
+  const Vector3d dir = direction_W / direction_W.norm();
+  const Vector3d end = clampedEnd(map, origin_W, dir, max_range_m);
+  RayWalker walker(origin_W, end, 1.0 / map.resolution());
+  const bool stop_unknown = policy == UnknownPolicy::kStop;
+  const int16_t occupied_raw = map.occupiedThresholdRaw();
+  RayCastResult result;
+  auto decide = [&](const map::OccupancyBlock* block, const map::BlockIndex&) {
+    if (block == nullptr) return stop_unknown ? BlockAction::kVisit : BlockAction::kCross;
+    const map::BlockSummary& s = block->summary();
+    const bool may_stop = s.hasOccupied() || (stop_unknown && s.hasUnknown());
+    return may_stop ? BlockAction::kVisit : BlockAction::kCross;
+  };
+  auto visit = [&](const map::VoxelKey& key, int16_t raw) {
+    const bool unknown = raw == map::kUnknownLogOdds;
+    if (raw < occupied_raw && !(unknown && stop_unknown)) return true;
+    result.outcome = unknown ? RayCastResult::Outcome::kUnknown : RayCastResult::Outcome::kOccupied;
+    result.key = key;
+    result.distance_m = walker.entryParameter() * (end - origin_W).norm();
+    return false;
+  };
+  walkTwoLevel(walker, blocks, decide, visit);
+  return result;
 }
 
 }  // namespace
@@ -61,31 +91,11 @@ Vector3d clampedEnd(const map::OccupancyMap& map, const Vector3d& origin, const 
 RayCastResult castRay(const map::OccupancyMap& map, const Vector3d& origin_W,
                       const Vector3d& direction_W, double max_range_m, UnknownPolicy policy) {
   requireOrigin(map, origin_W, "castRay");
-  const double norm = direction_W.norm();
-  if (!(std::isfinite(norm) && norm > 0.0)) {
-    throw InvalidArgument("castRay: direction must be finite and non-zero");
-  }
+  requireDirection(direction_W, "castRay");
   requireArgument(max_range_m > 0.0 && std::isfinite(max_range_m), "castRay", "max_range_m",
                   max_range_m, "must be finite and > 0");
-  const Vector3d dir = direction_W / norm;
-  const Vector3d end = clampedEnd(map, origin_W, dir, max_range_m);
-  RayWalker walker(origin_W, end, 1.0 / map.resolution());
-  map::OccupancyMap::ConstAccessor accessor(map);
-  map::VoxelKey key;
-  RayCastResult result;
-  const double length = (end - origin_W).norm();
-  while (walker.step(&key)) {
-    const map::VoxelState s = accessor.state(key);
-    const bool stop = s == map::VoxelState::kOccupied ||
-                      (s == map::VoxelState::kUnknown && policy == UnknownPolicy::kStop);
-    if (!stop) continue;
-    result.outcome = s == map::VoxelState::kOccupied ? RayCastResult::Outcome::kOccupied
-                                                     : RayCastResult::Outcome::kUnknown;
-    result.key = key;
-    result.distance_m = walker.entryParameter() * length;
-    return result;
-  }
-  return result;
+  MapBlocks blocks(map);
+  return castValidRay(blocks, origin_W, direction_W, max_range_m, policy);
 }
 
 std::vector<RayCastResult> castRays(const map::OccupancyMap& map, std::span<const Vector3d> origins_W,
@@ -97,43 +107,34 @@ std::vector<RayCastResult> castRays(const map::OccupancyMap& map, std::span<cons
   }
   requireArgument(max_range_m > 0.0 && std::isfinite(max_range_m), "castRays", "max_range_m", max_range_m,
                   "must be finite and > 0");
-  // Validate every ray first, so that a bad one is named and nothing half-done is returned.
+  // Validate every ray first, so that a bad one is named and nothing half-done is returned
+  // (the message is only built for a bad ray).
   for (size_t i = 0; i < origins_W.size(); ++i) {
+    map::VoxelKey key;
+    const double norm = directions_W[i].norm();
+    if (map.tryKeyOf(origins_W[i], &key) && std::isfinite(norm) && norm > 0.0) continue;
     const std::string what = "castRays: ray " + std::to_string(i);
     requireOrigin(map, origins_W[i], what.c_str());
-    const double norm = directions_W[i].norm();
-    if (!(std::isfinite(norm) && norm > 0.0)) throw InvalidArgument(what + ": direction must be finite and non-zero");
+    requireDirection(directions_W[i], what);
   }
-  std::vector<RayCastResult> out(origins_W.size());
-  auto cast = [&](size_t i) { out[i] = castRay(map, origins_W[i], directions_W[i], max_range_m, policy); };
+  std::vector<RayCastResult> out;
+  out.resize(origins_W.size());
+  auto cast = [&](size_t begin, size_t end) {
+    MapBlocks blocks(map);
+    for (size_t i = begin; i < end; ++i) {
+      out[i] = castValidRay(blocks, origins_W[i], directions_W[i], max_range_m, policy);
+    }
+  };
   if (parallel) {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, out.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t i = r.begin(); i != r.end(); ++i) cast(i);
-    });
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, out.size(), 256),
+                      [&](const tbb::blocked_range<size_t>& r) { cast(r.begin(), r.end()); });
   } else {
-    for (size_t i = 0; i < out.size(); ++i) cast(i);
+    cast(0, out.size());
   }
   return out;
 }
 
 namespace {
-
-/// Walks one ray of an unknown-count query, marking the unknown voxels it reaches.
-void walkUnknown(const map::OccupancyMap& map, const Vector3d& origin_W, const Vector3d& dir,
-                 const UnknownCountOptions& options, map::OccupancyMap::ConstAccessor& accessor,
-                 internal::VoxelMarks& marks) {
-  double t0 = 0.0, t1 = options.max_range_m;
-  if (options.region_W && !clipRayToBox(origin_W, dir, *options.region_W, &t0, &t1)) return;
-  RayWalker walker(origin_W, clampedEnd(map, origin_W, dir, t1), 1.0 / map.resolution());
-  map::VoxelKey key;
-  while (walker.step(&key)) {
-    const map::VoxelState s = accessor.state(key);
-    if (s == map::VoxelState::kOccupied) return;
-    if (s != map::VoxelState::kUnknown) continue;
-    if (options.region_W && !options.region_W->contains(map.centerOf(key))) continue;
-    marks.testAndSet(key);
-  }
-}
 
 void requireUnknownQuery(const map::OccupancyMap& map, const Vector3d& origin_W, const UnknownCountOptions& options,
                          const char* what) {
@@ -142,18 +143,50 @@ void requireUnknownQuery(const map::OccupancyMap& map, const Vector3d& origin_W,
                   "max_range_m", options.max_range_m, "must be finite and > 0");
 }
 
+/// Windows larger than this (16 MiB of bits) fall back to sparse block marks.
+constexpr size_t kMaxWindowBits = size_t{1} << 27;
+
+size_t countMarks(const internal::VoxelMarks& marks) {
+  size_t n = 0;
+  for (size_t i = 0; i < marks.numBlocks(); ++i) {
+    for (uint8_t m : marks.marks(i)) n += m != 0;
+  }
+  return n;
+}
+
+/// Runs body(begin, end) over the directions, on oneTBB workers or inline.
+template <typename Body>
+void forDirections(size_t n, bool parallel, Body&& body) {
+  if (!parallel) {
+    body(size_t{0}, n);
+    return;
+  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 64),
+                    [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
+}
+
 }  // namespace
 
 std::vector<uint64_t> collectUnknownReached(const map::OccupancyMap& map, const Vector3d& origin_W,
                                             std::span<const Vector3d> directions_W,
                                             const UnknownCountOptions& options) {
   requireUnknownQuery(map, origin_W, options, "collectUnknownReached");
-  // Reused between calls: the planner asks this many times per cycle.
-  thread_local internal::VoxelMarks marks;
-  marks.clear();
-  map::OccupancyMap::ConstAccessor accessor(map);
-  for (const Vector3d& d : directions_W) walkUnknown(map, origin_W, d, options, accessor, marks);
+  const CountWindow window = countWindow(map, origin_W, options);
   std::vector<uint64_t> keys;
+  if (window.empty) return keys;
+  MapBlocks blocks(map);
+  // Reused between calls: the planner asks this many times per cycle.
+  thread_local internal::KeyBitset bits;
+  if (bits.reset(window.lo, window.hi, kMaxWindowBits)) {
+    auto mark = [&](const map::VoxelKey& k) { bits.set(k); };
+    for (const Vector3d& d : directions_W) walkUnknown(blocks, origin_W, d, options, window, mark);
+    bits.collectAndClear(&keys);  // ascending packed order by the bitset's layout
+    return keys;
+  }
+  internal::VoxelMarks marks;
+  for (const Vector3d& d : directions_W) {
+    walkUnknown(blocks, origin_W, d, options, window, [&](const map::VoxelKey& k) { marks.testAndSet(k); });
+  }
   for (size_t i = 0; i < marks.numBlocks(); ++i) {
     const map::BlockIndex b = map::unpackBlock(marks.packedIndex(i));
     const auto& m = marks.marks(i);
@@ -169,33 +202,27 @@ size_t countUnknownReached(const map::OccupancyMap& map, const Vector3d& origin_
                            std::span<const Vector3d> directions_W,
                            const UnknownCountOptions& options) {
   requireUnknownQuery(map, origin_W, options, "countUnknownReached");
-
-  auto walk = [&](const Vector3d& dir, map::OccupancyMap::ConstAccessor& accessor,
-                  internal::VoxelMarks& marks) { walkUnknown(map, origin_W, dir, options, accessor, marks); };
-
-  auto countMarks = [](const internal::VoxelMarks& marks) {
-    size_t n = 0;
-    for (size_t i = 0; i < marks.numBlocks(); ++i) {
-      for (uint8_t m : marks.marks(i)) n += m != 0;
-    }
-    return n;
-  };
-
-  if (!options.parallel) {
-    internal::VoxelMarks marks;
-    map::OccupancyMap::ConstAccessor accessor(map);
-    for (const Vector3d& d : directions_W) walk(d, accessor, marks);
-    return countMarks(marks);
+  const CountWindow window = countWindow(map, origin_W, options);
+  if (window.empty) return 0;
+  internal::KeyBitset bits;
+  if (bits.reset(window.lo, window.hi, kMaxWindowBits)) {
+    forDirections(directions_W.size(), options.parallel, [&](size_t begin, size_t end) {
+      MapBlocks blocks(map);
+      for (size_t i = begin; i < end; ++i) {
+        walkUnknown(blocks, origin_W, directions_W[i], options, window,
+                    [&](const map::VoxelKey& k) { options.parallel ? bits.setAtomic(k) : bits.set(k); });
+      }
+    });
+    return bits.countAndClear();
   }
   tbb::enumerable_thread_specific<internal::VoxelMarks> per_thread;
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, directions_W.size(), 256),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      internal::VoxelMarks& marks = per_thread.local();
-                      map::OccupancyMap::ConstAccessor accessor(map);
-                      for (size_t i = r.begin(); i != r.end(); ++i) {
-                        walk(directions_W[i], accessor, marks);
-                      }
-                    });
+  forDirections(directions_W.size(), options.parallel, [&](size_t begin, size_t end) {
+    MapBlocks blocks(map);
+    internal::VoxelMarks& marks = per_thread.local();
+    for (size_t i = begin; i < end; ++i) {
+      walkUnknown(blocks, origin_W, directions_W[i], options, window, [&](const map::VoxelKey& k) { marks.testAndSet(k); });
+    }
+  });
   internal::VoxelMarks merged;
   for (const auto& m : per_thread) merged.mergeFrom(m);
   return countMarks(merged);

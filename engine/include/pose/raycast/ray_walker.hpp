@@ -5,8 +5,10 @@
 /// voxel of `end` inclusive, each step moving to a face neighbour. An axis whose end
 /// coordinate has been reached is never stepped again, so the walk always ends exactly on
 /// the end voxel after |end − start|₁ steps, whatever the floating-point rounding.
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "pose/map/voxel_key.hpp"
 
@@ -45,6 +47,17 @@ class RayWalker {
     z_.advanceIf(on_z);
     return true;
   }
+
+  /// True once the end voxel has been returned (step() would return false).
+  bool done() const { return steps_left_ < 0; }
+  /// The voxel the next step() returns (meaningless once done()).
+  map::VoxelKey peek() const { return map::VoxelKey(x_.current, y_.current, z_.current); }
+  /// Advances past every voxel of the walk that lies in the block of peek(), leaving the
+  /// walker exactly (bit for bit) as that many step() calls would; returns how many voxels
+  /// it crossed. A straight walk visits a block in one run, so the next peek() lies in a
+  /// block it never returns to. The cost is a few additions per axis instead of a step per
+  /// voxel: the second level of the two-level walk (see block_walk.hpp).
+  int skipBlock();
 
   /// Total voxels the walk visits, both end voxels included.
   int numVoxels() const { return num_voxels_; }
@@ -90,5 +103,87 @@ class RayWalker {
   double t_entry_ = 0.0, t_entry_returned_ = 0.0;
   int steps_left_ = 0, num_voxels_ = 0;
 };
+
+// NOTE: why skipBlock() is exact. Axis a steps at the parameters v_a[0] = t_max,
+// v_a[k+1] = v_a[k] + t_delta (the same double additions step() makes; +inf once the axis
+// reaches its end), and step() always takes the smallest pending (v, later axis first on
+// ties) — so the walk is the merge of three sorted sequences. The block is left by the
+// first "exit event" (the step of an axis across the block face) in that order; every
+// other axis has by then made exactly the steps whose parameter sorts before it. skipBlock
+// computes those counts with the same additions and sets the state they lead to.
+inline int RayWalker::skipBlock() {
+  if (steps_left_ < 0) return 0;
+  // Per axis by value (no pointers into the walker: its state stays in registers).
+  struct Plan {
+    int remaining, to_face;
+    bool can_exit;
+    double exit_t;
+  };
+  auto plan = [](const Axis& ax) {
+    Plan p;
+    p.remaining = std::abs(ax.end - ax.current);
+    p.to_face = ax.step > 0   ? (ax.current | (map::kBlockSize - 1)) - ax.current + 1
+                : ax.step < 0 ? ax.current - (ax.current & ~(map::kBlockSize - 1)) + 1
+                              : 0;
+    p.can_exit = ax.step != 0 && p.remaining >= p.to_face;
+    double t = ax.t_max;
+    for (int k = 1; k < p.to_face; ++k) t += ax.t_delta;
+    p.exit_t = t;
+    return p;
+  };
+  const Plan px = plan(x_), py = plan(y_), pz = plan(z_);
+  // 1/d overflowed (subnormal d): an axis with steps left but an infinite t.
+  const bool degenerate = (px.remaining > 0 && !(x_.t_max < kInf)) || (py.remaining > 0 && !(y_.t_max < kInf)) ||
+                          (pz.remaining > 0 && !(z_.t_max < kInf));
+  // The exit: the lexicographic minimum of (t, later axis first), as step() chooses.
+  int exit_axis = -1;
+  double t_exit = kInf;
+  if (px.can_exit) exit_axis = 0, t_exit = px.exit_t;
+  if (py.can_exit && (exit_axis < 0 || py.exit_t <= t_exit)) exit_axis = 1, t_exit = py.exit_t;
+  if (pz.can_exit && (exit_axis < 0 || pz.exit_t <= t_exit)) exit_axis = 2, t_exit = pz.exit_t;
+  if (!degenerate && exit_axis < 0) {  // the walk ends inside this block
+    const int crossed = steps_left_ + 1;
+    steps_left_ = -1;
+    return crossed;
+  }
+  if (degenerate || !(t_exit < kInf)) {  // degenerate ray (infinite t): step through it one by one
+    const map::BlockIndex b = map::blockOf(peek());
+    int crossed = 0;
+    map::VoxelKey k;
+    while (!done() && map::blockOf(peek()) == b) {
+      step(&k);
+      ++crossed;
+    }
+    return crossed;
+  }
+  // Each axis makes the steps whose parameter sorts before the exit event.
+  auto advance = [&](Axis ax, const Plan& p, int a) {
+    int count = 0;
+    double t = ax.t_max;  // v_a[count]
+    if (a == exit_axis) {
+      count = p.to_face;
+      t = count == p.remaining ? kInf : t_exit + ax.t_delta;
+    } else {
+      const int limit = std::min(p.to_face, p.remaining);
+      while (count < limit && (t < t_exit || (t == t_exit && a > exit_axis))) {
+        ++count;
+        t = count == p.remaining ? kInf : t + ax.t_delta;
+      }
+    }
+    ax.current += count * ax.step;
+    ax.t_max = t;
+    return std::pair<Axis, int>(ax, count);
+  };
+  const auto [x, cx] = advance(x_, px, 0);
+  const auto [y, cy] = advance(y_, py, 1);
+  const auto [z, cz] = advance(z_, pz, 2);
+  x_ = x;
+  y_ = y;
+  z_ = z;
+  const int crossed = cx + cy + cz;
+  t_entry_ = t_exit;
+  steps_left_ -= crossed;
+  return crossed;
+}
 
 }  // namespace pose::raycast
