@@ -67,8 +67,11 @@ pose_add_module(planning
           src/planning/traversability.cpp src/planning/path_search.cpp src/planning/exploration.cpp
           src/planning/semantic_viewpoints.cpp src/planning/exploration_planner.cpp
           src/planning/executor.cpp src/planning/posture.cpp src/planning/candidate_table.cpp
+          src/planning/posture_rays.cpp
   PUBLIC_DEPS pose::core pose::map pose::raycast pose::semantic
   PRIVATE_DEPS opencv_core opencv_imgproc)
+target_include_directories(pose_planning PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/planning
+                                                 ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
 pose_add_module(vlm
   SOURCES src/vlm/verdict.cpp src/vlm/providers.cpp src/vlm/offline_provider.cpp

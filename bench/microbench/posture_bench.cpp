@@ -5,47 +5,13 @@
 
 #include <cmath>
 
-#include "pose/planning/posture.hpp"
-#include "pose/raycast/scan_inserter.hpp"
-#include "pose/sensors/lidar_model.hpp"
-#include "pose/sim/sim_world.hpp"
-#include "pose/sim/spot.hpp"
+#include "posture_fixture.hpp"
 
 namespace pose::bench {
 namespace {
 
-struct PostureFixture {
-  map::OccupancyMap map{map::OccupancyMapOptions{.resolution_m = 0.1}};
-  planning::PostureQuery query;
-  PostureFixture() {
-    const sim::SimWorld world = sim::buildWorld(sim::loadBuiltinScene("factory_a"));
-    const sim::SpotParams spot;
-    const sensors::LidarModel lidar;  // 64 × 1024
-    raycast::ScanInserter inserter({.max_range_m = 8.0});
-    for (double x : {6.0, 7.0, 8.0}) {
-      const sim::SpotState st{x, 2.0, kPi / 2, 0.0, 0.0};
-      const sensors::LidarScan scan = lidar.simulate(world.scene, st.lidarPose(spot));
-      inserter.insert(scan.origin_W, scan.points_W, &map);
-    }
-    for (size_t i = 0; i < world.spec.objects.size(); ++i) {
-      if (world.spec.objects[i].name == "forklift_1") {
-        const AlignedBox3f b = world.object_meshes_W[i].bounds();
-        query.object_box_W = AlignedBox3d(b.min().cast<double>(), b.max().cast<double>());
-      }
-    }
-    const sim::SpotState at{7.0, 2.0, kPi / 2, 0.0, 0.0};
-    query.sensor_W = at.lidarPose(spot).translation();
-    query.yaw_rad = kPi / 2;
-  }
-};
-
-const PostureFixture& fixture() {
-  static const PostureFixture f;
-  return f;
-}
-
 void BM_PostureGrid_Shared(benchmark::State& state) {
-  const PostureFixture& f = fixture();
+  const PostureFixture& f = postureFixture();
   const planning::PostureGridOptions o;
   size_t rays = 0, best = 0;
   for (auto _ : state) {
@@ -59,8 +25,20 @@ void BM_PostureGrid_Shared(benchmark::State& state) {
 }
 BENCHMARK(BM_PostureGrid_Shared)->Unit(benchmark::kMillisecond);
 
+/// The shared-ray kernel before the two-level walk (each direction voxel by voxel through
+/// the map's hash table, unions by stamps): the before of the same run.
+void BM_PostureGrid_VoxelWalk(benchmark::State& state) {
+  const PostureFixture& f = postureFixture();
+  const planning::PostureGridOptions o;
+  for (auto _ : state) {
+    const auto g = planning::evaluatePostureGridVoxelWalk(f.map, f.query, o);
+    benchmark::DoNotOptimize(g);
+  }
+}
+BENCHMARK(BM_PostureGrid_VoxelWalk)->Unit(benchmark::kMillisecond);
+
 void BM_PostureGrid_PerPosture(benchmark::State& state) {
-  const PostureFixture& f = fixture();
+  const PostureFixture& f = postureFixture();
   const planning::PostureGridOptions o;
   size_t rays = 0;
   for (auto _ : state) {

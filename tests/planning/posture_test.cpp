@@ -44,14 +44,19 @@ TEST(PostureGrid, SharedRaysGiveTheReferenceCounts) {
   for (uint32_t seed = 1; seed <= 4; ++seed) {
     const map::OccupancyMap m =
         randomMap(seed, AlignedBox3d(Vector3d(0.5, -3, 0), Vector3d(7.5, 3, 5)), 0.01, 0.5);
-    PostureQuery q{Vector3d(0.0, 0.2 * seed - 0.5, 0.7), 0.05 * seed, object};
+    // Two candidates of the object (they share its box and region grid), one from inside
+    // the inflated box's footprint.
+    const std::vector<PostureQuery> qs = {{Vector3d(0.0, 0.2 * seed - 0.5, 0.7), 0.05 * seed, object},
+                                          {Vector3d(3.7, 0.3 * seed - 0.6, 0.7), -0.5 * seed, object}};
     PostureGridOptions o;
-    const std::vector<PostureGains> fast = evaluatePostureGrid(m, {&q, 1}, o);
-    const PostureGains ref = evaluatePostureGridReference(m, q, o);
-    ASSERT_EQ(fast.size(), 1u);
-    EXPECT_EQ(fast[0].gains, ref.gains) << "seed " << seed;
-    EXPECT_EQ(fast[0].best, ref.best);
-    EXPECT_LT(fast[0].rays_cast * 3, ref.rays_cast) << "the shared walk casts each direction once";
+    const std::vector<PostureGains> fast = evaluatePostureGrid(m, qs, o);
+    ASSERT_EQ(fast.size(), 2u);
+    for (size_t i = 0; i < qs.size(); ++i) {
+      const PostureGains ref = evaluatePostureGridReference(m, qs[i], o);
+      EXPECT_EQ(fast[i].gains, ref.gains) << "seed " << seed << " candidate " << i;
+      EXPECT_EQ(fast[i].best, ref.best);
+      EXPECT_LT(fast[i].rays_cast * 3, ref.rays_cast) << "the shared walk casts each direction once";
+    }
   }
 }
 

@@ -1,6 +1,7 @@
 #include "pose/planning/posture.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -8,9 +9,12 @@
 #include "pose/core/rotation.hpp"
 #include "pose/raycast/ray_queries.hpp"
 #include "pose/raycast/ray_walker.hpp"
+#include "internal/posture_rays.hpp"
 
 namespace pose::planning {
 namespace {
+
+using internal::BoxIndex;
 
 void validate(const PostureGridOptions& o) {
   if (o.pitches_rad.empty() || o.rolls_rad.empty()) throw InvalidArgument("PostureGridOptions: empty posture grid");
@@ -29,28 +33,6 @@ bool clip(const Vector3d& o, const Vector3d& d, const AlignedBox3d& b, double t_
   return raycast::clipRayToBox(o, d, b, t0, t1);
 }
 
-/// The inflated box as a dense voxel index space.
-struct BoxIndex {
-  map::VoxelKey lo, hi;
-  int nx = 0, ny = 0, nz = 0;
-  AlignedBox3d box_W;
-  bool valid = false;
-  BoxIndex(const map::OccupancyMap& map, const AlignedBox3d& box) : box_W(box) {
-    valid = map.keyRangeOfBox(box, &lo, &hi);
-    if (!valid) return;
-    nx = hi.x() - lo.x() + 1;
-    ny = hi.y() - lo.y() + 1;
-    nz = hi.z() - lo.z() + 1;
-  }
-  size_t size() const { return static_cast<size_t>(nx) * ny * nz; }
-  bool contains(const map::VoxelKey& k) const {
-    return (k.array() >= lo.array()).all() && (k.array() <= hi.array()).all();
-  }
-  uint32_t index(const map::VoxelKey& k) const {
-    return static_cast<uint32_t>(((k.z() - lo.z()) * ny + (k.y() - lo.y())) * nx + (k.x() - lo.x()));
-  }
-};
-
 /// The world direction lattice restricted to an angular window around the box.
 struct Lattice {
   std::vector<Vector3d> dirs;
@@ -63,8 +45,9 @@ double maxTilt(const PostureGridOptions& o) {
   return m;
 }
 
-/// Lattice directions (az = k·step, el = j·step) that can reach the box from `origin`.
-std::vector<Vector3d> latticeTowards(const Vector3d& origin, const AlignedBox3d& box, const PostureGridOptions& o) {
+/// Lattice directions (az = k·step, el = j·step) that can reach the box from `origin`, with
+/// their lattice cells and the parameter where each leaves the box (or ρ_max).
+internal::LatticeRays latticeTowards(const Vector3d& origin, const AlignedBox3d& box, const PostureGridOptions& o) {
   const double el_max = std::min(kPi / 2, o.half_fov_rad + maxTilt(o));
   const int j_max = static_cast<int>(std::floor(el_max / o.elevation_step_rad + 1e-9));
   const int n_az = static_cast<int>(std::lround(2.0 * kPi / o.azimuth_step_rad));
@@ -85,15 +68,24 @@ std::vector<Vector3d> latticeTowards(const Vector3d& origin, const AlignedBox3d&
     k_lo = static_cast<int>(std::floor((a0 + lo) / o.azimuth_step_rad)) - 1;
     k_hi = static_cast<int>(std::ceil((a0 + hi) / o.azimuth_step_rad)) + 1;
   }
-  std::vector<Vector3d> out;
+  std::vector<double> cos_el, sin_el;  // per elevation row, computed once
+  for (int j = -j_max; j <= j_max; ++j) {
+    const double el = j * o.elevation_step_rad;
+    cos_el.push_back(std::cos(el));
+    sin_el.push_back(std::sin(el));
+  }
+  internal::LatticeRays out{{}, {}, {}, o.azimuth_step_rad, o.elevation_step_rad};
   for (int k = k_lo; k <= k_hi; ++k) {
     const double az = k * o.azimuth_step_rad;
     const double ca = std::cos(az), sa = std::sin(az);
     for (int j = -j_max; j <= j_max; ++j) {
-      const double el = j * o.elevation_step_rad;
-      const Vector3d d(std::cos(el) * ca, std::cos(el) * sa, std::sin(el));
+      const size_t row = static_cast<size_t>(j + j_max);
+      const Vector3d d(cos_el[row] * ca, cos_el[row] * sa, sin_el[row]);
       double t0, t1;
-      if (clip(origin, d, box, o.range_m, &t0, &t1)) out.push_back(d);
+      if (!clip(origin, d, box, o.range_m, &t0, &t1)) continue;
+      out.dirs.push_back(d);
+      out.cells.emplace_back(k, j);
+      out.exit_t.push_back(t1);
     }
   }
   return out;
@@ -143,53 +135,157 @@ AlignedBox3d inflated(const AlignedBox3d& b, double m) {
 
 }  // namespace
 
+namespace {
+
+/// Bit p of each direction's mask: the direction lies in posture p's band (postures
+/// [first, first + 32)).
+std::vector<uint32_t> bandMasks(const std::vector<Vector3d>& dirs, const std::vector<Vector3d>& axes, size_t first,
+                                double sin_fov) {
+  std::vector<uint32_t> masks(dirs.size(), 0);
+  const size_t last = std::min(axes.size(), first + 32);
+  for (size_t r = 0; r < dirs.size(); ++r) {
+    for (size_t p = first; p < last; ++p) {
+      if (!(std::abs(dirs[r].dot(axes[p])) > sin_fov)) masks[r] |= uint32_t{1} << (p - first);  // as the reference
+    }
+  }
+  return masks;
+}
+
+}  // namespace
+
+namespace internal {
+namespace {
+
+/// For each bit position, how many of the masks have it set. Four bits of each counter live
+/// in a nibble of an accumulator word (a table spreads a mask byte over 8 nibbles), flushed
+/// before a nibble can overflow: a few operations per mask instead of one per bit.
+std::array<size_t, 32> countBits(const std::vector<uint32_t>& masks) {
+  static const std::array<uint32_t, 256> spread = [] {
+    std::array<uint32_t, 256> t{};
+    for (uint32_t b = 0; b < 256; ++b)
+      for (int i = 0; i < 8; ++i) t[b] |= ((b >> i) & 1u) << (4 * i);
+    return t;
+  }();
+  std::array<size_t, 32> counts{};
+  uint32_t acc[4] = {0, 0, 0, 0};
+  auto flush = [&] {
+    for (int byte = 0; byte < 4; ++byte) {
+      for (int i = 0; i < 8; ++i) counts[static_cast<size_t>(8 * byte + i)] += (acc[byte] >> (4 * i)) & 15u;
+      acc[byte] = 0;
+    }
+  };
+  size_t pending = 0;
+  for (uint32_t m : masks) {
+    for (int byte = 0; byte < 4; ++byte) acc[byte] += spread[(m >> (8 * byte)) & 255u];
+    if (++pending == 15) {  // a nibble holds up to 15
+      flush();
+      pending = 0;
+    }
+  }
+  flush();
+  return counts;
+}
+
+}  // namespace
+
+PostureGains evaluateInRegion(const map::OccupancyMap& map, const PostureRegion& region, const PostureQuery& q,
+                              const BoxIndex& box, const PostureGridOptions& o) {
+  PostureGains g;
+  g.gains.assign(o.pitches_rad.size() * o.rolls_rad.size(), 0);
+  if (box.valid) {
+    // Each direction is walked once; a box voxel's mask collects the postures whose band
+    // holds a direction that reaches it, so G(p) = the voxels with bit p.
+    const LatticeRays rays = latticeTowards(q.sensor_W, box.box_W, o);
+    g.rays_cast = rays.dirs.size();
+    const std::vector<Vector3d> axes = bandAxes(q, o);
+    const double sin_fov = std::sin(o.half_fov_rad);
+    std::vector<uint32_t> voxel_masks;
+    for (size_t first = 0; first < axes.size(); first += 32) {
+      const std::vector<uint32_t> masks = bandMasks(rays.dirs, axes, first, sin_fov);
+      castPostureRays(map, region, q.sensor_W, rays, masks, box, &voxel_masks);
+      const std::array<size_t, 32> counts = countBits(voxel_masks);
+      for (size_t p = 0; p < std::min<size_t>(32, axes.size() - first); ++p) g.gains[first + p] = counts[p];
+    }
+  }
+  finish(&g, o);
+  return g;
+}
+
+BoxIndex postureBox(const map::OccupancyMap& map, const PostureQuery& q, const PostureGridOptions& o) {
+  if (q.object_box_W.isEmpty()) throw InvalidArgument("evaluatePostureGrid: empty object box");
+  return BoxIndex(map, inflated(q.object_box_W, o.box_inflation_m));
+}
+
+}  // namespace internal
+
 std::vector<PostureGains> evaluatePostureGrid(const map::OccupancyMap& map, std::span<const PostureQuery> queries,
                                               const PostureGridOptions& o) {
   validate(o);
-  const double sin_fov = std::sin(o.half_fov_rad);
-  std::vector<PostureGains> out;
-  map::OccupancyMap::ConstAccessor acc(map);
-  std::vector<uint32_t> voxels;  // all rays' box voxels, concatenated
-  std::vector<uint32_t> offsets;
-  std::vector<uint16_t> stamp;
-  for (const PostureQuery& q : queries) {
-    if (q.object_box_W.isEmpty()) throw InvalidArgument("evaluatePostureGrid: empty object box");
-    const BoxIndex box(map, inflated(q.object_box_W, o.box_inflation_m));
-    PostureGains g;
-    g.gains.assign(o.pitches_rad.size() * o.rolls_rad.size(), 0);
-    if (box.valid) {
-      // Cast each direction once.
-      const std::vector<Vector3d> dirs = latticeTowards(q.sensor_W, box.box_W, o);
-      voxels.clear();
-      offsets.assign(1, 0);
-      for (const Vector3d& d : dirs) {
-        castIntoBox(map, acc, q.sensor_W, d, box, o.range_m, &voxels);
-        offsets.push_back(static_cast<uint32_t>(voxels.size()));
-      }
-      g.rays_cast = dirs.size();
-      // Each posture counts the union over the directions inside its band.
-      stamp.assign(box.size(), 0);
-      const std::vector<Vector3d> axes = bandAxes(q, o);
-      for (size_t p = 0; p < axes.size(); ++p) {
-        const auto tag = static_cast<uint16_t>(p + 1);
-        size_t count = 0;
-        for (size_t r = 0; r < dirs.size(); ++r) {
-          if (std::abs(dirs[r].dot(axes[p])) > sin_fov) continue;
-          for (uint32_t k = offsets[r]; k < offsets[r + 1]; ++k) {
-            uint16_t& s = stamp[voxels[k]];
-            if (s != tag) {
-              s = tag;
-              ++count;
-            }
-          }
-        }
-        g.gains[p] = count;
-      }
+  std::vector<PostureGains> out(queries.size());
+  std::vector<uint8_t> done(queries.size(), 0);
+  for (size_t i = 0; i < queries.size(); ++i) {
+    if (done[i] != 0) continue;
+    // The candidates of one object share its inflated box and one region grid over all of
+    // their walks.
+    const internal::BoxIndex box = internal::postureBox(map, queries[i], o);
+    std::vector<size_t> group;
+    map::VoxelKey lo, hi;
+    for (size_t j = i; j < queries.size(); ++j) {
+      const AlignedBox3d& bj = queries[j].object_box_W;
+      if (done[j] != 0 || bj.min() != queries[i].object_box_W.min() || bj.max() != queries[i].object_box_W.max()) continue;
+      done[j] = 1;
+      group.push_back(j);
+      if (!box.valid) continue;
+      map::VoxelKey a, b;
+      internal::postureWalkKeys(box, map.keyOf(queries[j].sensor_W), &a, &b);
+      lo = group.size() == 1 ? a : lo.cwiseMin(a);
+      hi = group.size() == 1 ? b : hi.cwiseMax(b);
     }
-    finish(&g, o);
-    out.push_back(std::move(g));
+    internal::PostureRegion region;
+    if (box.valid) internal::buildPostureRegion(map, box, lo, hi, &region);
+    for (size_t j : group) out[j] = internal::evaluateInRegion(map, region, queries[j], box, o);
   }
   return out;
+}
+
+PostureGains evaluatePostureGridVoxelWalk(const map::OccupancyMap& map, const PostureQuery& q,
+                                          const PostureGridOptions& o) {
+  validate(o);
+  const double sin_fov = std::sin(o.half_fov_rad);
+  if (q.object_box_W.isEmpty()) throw InvalidArgument("evaluatePostureGridVoxelWalk: empty object box");
+  const BoxIndex box(map, inflated(q.object_box_W, o.box_inflation_m));
+  PostureGains g;
+  g.gains.assign(o.pitches_rad.size() * o.rolls_rad.size(), 0);
+  if (box.valid) {
+    map::OccupancyMap::ConstAccessor acc(map);
+    const std::vector<Vector3d> dirs = latticeTowards(q.sensor_W, box.box_W, o).dirs;
+    std::vector<uint32_t> voxels;  // all rays' box voxels, concatenated
+    std::vector<uint32_t> offsets(1, 0);
+    for (const Vector3d& d : dirs) {
+      castIntoBox(map, acc, q.sensor_W, d, box, o.range_m, &voxels);
+      offsets.push_back(static_cast<uint32_t>(voxels.size()));
+    }
+    g.rays_cast = dirs.size();
+    std::vector<uint16_t> stamp(box.size(), 0);
+    const std::vector<Vector3d> axes = bandAxes(q, o);
+    for (size_t p = 0; p < axes.size(); ++p) {
+      const auto tag = static_cast<uint16_t>(p + 1);
+      size_t count = 0;
+      for (size_t r = 0; r < dirs.size(); ++r) {
+        if (std::abs(dirs[r].dot(axes[p])) > sin_fov) continue;
+        for (uint32_t k = offsets[r]; k < offsets[r + 1]; ++k) {
+          uint16_t& s = stamp[voxels[k]];
+          if (s != tag) {
+            s = tag;
+            ++count;
+          }
+        }
+      }
+      g.gains[p] = count;
+    }
+  }
+  finish(&g, o);
+  return g;
 }
 
 PostureGains evaluatePostureGridReference(const map::OccupancyMap& map, const PostureQuery& q,
@@ -201,7 +297,7 @@ PostureGains evaluatePostureGridReference(const map::OccupancyMap& map, const Po
   g.gains.assign(o.pitches_rad.size() * o.rolls_rad.size(), 0);
   if (box.valid) {
     map::OccupancyMap::ConstAccessor acc(map);
-    const std::vector<Vector3d> dirs = latticeTowards(q.sensor_W, box.box_W, o);
+    const std::vector<Vector3d> dirs = latticeTowards(q.sensor_W, box.box_W, o).dirs;
     const std::vector<Vector3d> axes = bandAxes(q, o);
     std::vector<uint8_t> seen(box.size());
     std::vector<uint32_t> ray;

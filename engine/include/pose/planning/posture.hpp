@@ -55,6 +55,12 @@ struct PostureGains {
 std::vector<PostureGains> evaluatePostureGrid(const map::OccupancyMap& map, std::span<const PostureQuery> queries,
                                               const PostureGridOptions& options);
 
+/// The shared-ray kernel as it was before the two-level walk: each direction walked voxel by
+/// voxel through the map, per-posture unions by stamps. Same result; the benchmark's
+/// before/after peer.
+PostureGains evaluatePostureGridVoxelWalk(const map::OccupancyMap& map, const PostureQuery& query,
+                                          const PostureGridOptions& options);
+
 /// Reference: casts every posture's directions separately (same lattice, same band test),
 /// no sharing. For tests and the speed-up benchmark.
 PostureGains evaluatePostureGridReference(const map::OccupancyMap& map, const PostureQuery& query,
