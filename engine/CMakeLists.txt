@@ -27,6 +27,7 @@ pose_add_module(map
 
 pose_add_module(raycast
   SOURCES src/raycast/scan_inserter.cpp src/raycast/ray_queries.cpp src/raycast/reference_queries.cpp
+          src/raycast/reach_cache.cpp
           src/raycast/mesh_scene.cpp src/raycast/triangle_mesh.cpp
   PUBLIC_DEPS pose::map
   PRIVATE_DEPS TBB::tbb embree)
@@ -67,7 +68,7 @@ pose_add_module(planning
           src/planning/traversability.cpp src/planning/path_search.cpp src/planning/exploration.cpp
           src/planning/semantic_viewpoints.cpp src/planning/exploration_planner.cpp
           src/planning/executor.cpp src/planning/posture.cpp src/planning/candidate_table.cpp
-          src/planning/posture_rays.cpp
+          src/planning/posture_rays.cpp src/planning/posture_cache.cpp
   PUBLIC_DEPS pose::core pose::map pose::raycast pose::semantic
   PRIVATE_DEPS opencv_core opencv_imgproc)
 target_include_directories(pose_planning PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/planning

@@ -23,7 +23,7 @@ pose_add_test(pose_sensors_test
   DEPS pose::sensors pose::sim opencv_ccalib)
 pose_add_test(pose_planning_test
   SOURCES planning/tsp_solver_test.cpp planning/tsplib_test.cpp planning/explore_test.cpp
-          planning/posture_test.cpp
+          planning/posture_test.cpp planning/caches_test.cpp
   DEPS pose::planning)
 pose_add_test(pose_sim_test
   SOURCES sim/scene_test.cpp sim/mission_test.cpp
