@@ -27,10 +27,16 @@ pose_add_module(map
 
 pose_add_module(raycast
   SOURCES src/raycast/scan_inserter.cpp src/raycast/ray_queries.cpp src/raycast/reference_queries.cpp
-          src/raycast/reach_cache.cpp
+          src/raycast/simd.cpp src/raycast/reach_cache.cpp src/raycast/internal/free_space_scalar.cpp
+          src/raycast/internal/free_space_avx2.cpp src/raycast/internal/free_space_avx512.cpp
+          src/raycast/bundle_walk.cpp src/raycast/internal/map_walk_avx512.cpp
           src/raycast/mesh_scene.cpp src/raycast/triangle_mesh.cpp
   PUBLIC_DEPS pose::map
   PRIVATE_DEPS TBB::tbb embree)
+# The SIMD walkers use function target attributes (the build stays portable x86-64); no
+# floating-point contraction, so that every lane does RayWalker's exact arithmetic.
+set_source_files_properties(src/raycast/internal/free_space_avx2.cpp src/raycast/internal/free_space_avx512.cpp
+  src/raycast/internal/map_walk_avx512.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 target_include_directories(pose_raycast PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
 pose_add_module(sensors
@@ -68,11 +74,14 @@ pose_add_module(planning
           src/planning/traversability.cpp src/planning/path_search.cpp src/planning/exploration.cpp
           src/planning/semantic_viewpoints.cpp src/planning/exploration_planner.cpp
           src/planning/executor.cpp src/planning/posture.cpp src/planning/candidate_table.cpp
-          src/planning/posture_rays.cpp src/planning/posture_cache.cpp
+          src/planning/posture_rays.cpp src/planning/posture_cache.cpp src/planning/internal/posture_walk_avx2.cpp
+          src/planning/internal/posture_walk_avx512.cpp
   PUBLIC_DEPS pose::core pose::map pose::raycast pose::semantic
   PRIVATE_DEPS opencv_core opencv_imgproc)
 target_include_directories(pose_planning PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/planning
                                                  ${CMAKE_CURRENT_SOURCE_DIR}/src)
+set_source_files_properties(src/planning/internal/posture_walk_avx2.cpp src/planning/internal/posture_walk_avx512.cpp
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 
 pose_add_module(vlm
   SOURCES src/vlm/verdict.cpp src/vlm/providers.cpp src/vlm/offline_provider.cpp

@@ -14,7 +14,13 @@ pose_add_test(pose_map_test
 pose_add_test(pose_raycast_test
   SOURCES raycast/ray_walker_test.cpp raycast/scan_inserter_test.cpp
           raycast/ray_queries_test.cpp raycast/mesh_scene_test.cpp raycast/block_walk_test.cpp
+          raycast/simd_paths_test.cpp
   DEPS pose::raycast pose::sim)
+# The kernels on a scene's map after a mission, on every SIMD path (raycast and planning).
+pose_add_test(pose_kernels_scene_test
+  SOURCES raycast/scene_parity_test.cpp
+  DEPS pose::sim pose::planning)
+target_compile_definitions(pose_kernels_scene_test PRIVATE POSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 pose_add_test(pose_octomap_peer_test
   SOURCES raycast/octomap_peer_test.cpp
   DEPS pose::sim pose_octomap_peer)

@@ -3,10 +3,13 @@
 
 #include <octomap/OcTree.h>
 
+#include <cstdlib>
+
 #include "bench_scans.hpp"
 #include "pose/map/occupancy_map.hpp"
 #include "pose/raycast/ray_walker.hpp"
 #include "pose/raycast/scan_inserter.hpp"
+#include "simd_env.hpp"
 
 namespace pose::bench {
 namespace {
@@ -28,9 +31,12 @@ double meanVoxelsPerRay(const BenchScans& data, double max_range_m) {
   return static_cast<double>(voxels) / static_cast<double>(data.total_points);
 }
 
-/// Inserts all shared scans into a fresh map per iteration; items = points.
-void insertPose(benchmark::State& state, double max_range_m, bool parallel) {
+/// Inserts all shared scans into a fresh map per iteration; items = points. `path` forces a
+/// SIMD path ("" = the one this CPU picks).
+void insertPose(benchmark::State& state, double max_range_m, bool parallel, const char* path = "") {
   const BenchScans& data = benchScans();
+  const ForcedSimdPath forced(state, path);
+  if (!forced.ok()) return;
   raycast::ScanInserter inserter(
       raycast::ScanInsertOptions{.max_range_m = max_range_m, .parallel = parallel});
   size_t blocks = 0;
@@ -74,6 +80,9 @@ BENCHMARK_CAPTURE(insertOctomap, 8m, 8.0)->Name("BM_InsertScan/octomap/8m")->Uni
 BENCHMARK_CAPTURE(insertPose, 15m, 15.0, false)->Name("BM_InsertScan/pose/15m")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(insertOctomap, 15m, 15.0)->Name("BM_InsertScan/octomap/15m")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(insertPose, 8m_mt, 8.0, true)->Name("BM_InsertScan/pose_mt/8m")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(insertPose, 8m_scalar, 8.0, false, "scalar")->Name("BM_InsertScan/pose_scalar/8m")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(insertPose, 8m_avx2, 8.0, false, "avx2")->Name("BM_InsertScan/pose_avx2/8m")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(insertPose, 8m_avx512, 8.0, false, "avx512")->Name("BM_InsertScan/pose_avx512/8m")->Unit(benchmark::kMillisecond);
 
 /// Memory of a fully observed map the size of the paper's warehouse (39 × 57 × 5 m).
 /// items = voxels written.

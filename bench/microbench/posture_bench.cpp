@@ -4,14 +4,19 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "posture_fixture.hpp"
+#include "simd_env.hpp"
 
 namespace pose::bench {
 namespace {
 
-void BM_PostureGrid_Shared(benchmark::State& state) {
+/// The grid on the SIMD path `path` ("" = the one this CPU picks, as in production).
+void postureShared(benchmark::State& state, const char* path) {
   const PostureFixture& f = postureFixture();
+  const ForcedSimdPath forced(state, path);
+  if (!forced.ok()) return;
   const planning::PostureGridOptions o;
   size_t rays = 0, best = 0;
   for (auto _ : state) {
@@ -23,7 +28,10 @@ void BM_PostureGrid_Shared(benchmark::State& state) {
   state.counters["rays"] = static_cast<double>(rays);
   state.counters["G_best"] = static_cast<double>(best);
 }
-BENCHMARK(BM_PostureGrid_Shared)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(postureShared, default, "")->Name("BM_PostureGrid_Shared")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(postureShared, scalar, "scalar")->Name("BM_PostureGrid_Shared/scalar")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(postureShared, avx2, "avx2")->Name("BM_PostureGrid_Shared/avx2")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(postureShared, avx512, "avx512")->Name("BM_PostureGrid_Shared/avx512")->Unit(benchmark::kMillisecond);
 
 /// The shared-ray kernel before the two-level walk (each direction voxel by voxel through
 /// the map's hash table, unions by stamps): the before of the same run.

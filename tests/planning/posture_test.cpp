@@ -3,12 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <string>
 #include <random>
 
 #include "pose/core/error.hpp"
 #include "pose/core/rotation.hpp"
 #include "pose/planning/candidate_table.hpp"
 #include "pose/planning/posture.hpp"
+#include "pose/raycast/simd.hpp"
 
 namespace pose::planning {
 namespace {
@@ -39,7 +42,7 @@ Vector3d bandAxis(double yaw, double pitch, double roll) { return rotationYawPit
 
 }  // namespace
 
-TEST(PostureGrid, SharedRaysGiveTheReferenceCounts) {
+TEST(PostureGrid, SharedRaysGiveTheReferenceCountsOnEverySimdPath) {
   const AlignedBox3d object(Vector3d(4.0, -1.0, 0.0), Vector3d(6.0, 1.0, 3.5));
   for (uint32_t seed = 1; seed <= 4; ++seed) {
     const map::OccupancyMap m =
@@ -49,14 +52,20 @@ TEST(PostureGrid, SharedRaysGiveTheReferenceCounts) {
     const std::vector<PostureQuery> qs = {{Vector3d(0.0, 0.2 * seed - 0.5, 0.7), 0.05 * seed, object},
                                           {Vector3d(3.7, 0.3 * seed - 0.6, 0.7), -0.5 * seed, object}};
     PostureGridOptions o;
-    const std::vector<PostureGains> fast = evaluatePostureGrid(m, qs, o);
-    ASSERT_EQ(fast.size(), 2u);
-    for (size_t i = 0; i < qs.size(); ++i) {
-      const PostureGains ref = evaluatePostureGridReference(m, qs[i], o);
-      EXPECT_EQ(fast[i].gains, ref.gains) << "seed " << seed << " candidate " << i;
-      EXPECT_EQ(fast[i].best, ref.best);
-      EXPECT_LT(fast[i].rays_cast * 3, ref.rays_cast) << "the shared walk casts each direction once";
+    for (raycast::SimdPath p : {raycast::SimdPath::kScalar, raycast::SimdPath::kAvx2, raycast::SimdPath::kAvx512}) {
+      if (!raycast::cpuSupports(p)) continue;  // a CPU without it runs the others
+      const std::string path = raycast::simdPathName(p);
+      setenv("POSE_SIMD", path.c_str(), 1);
+      const std::vector<PostureGains> fast = evaluatePostureGrid(m, qs, o);
+      ASSERT_EQ(fast.size(), 2u);
+      for (size_t i = 0; i < qs.size(); ++i) {
+        const PostureGains ref = evaluatePostureGridReference(m, qs[i], o);
+        EXPECT_EQ(fast[i].gains, ref.gains) << "seed " << seed << " candidate " << i << " path " << path;
+        EXPECT_EQ(fast[i].best, ref.best);
+        EXPECT_LT(fast[i].rays_cast * 3, ref.rays_cast) << "the shared walk casts each direction once";
+      }
     }
+    unsetenv("POSE_SIMD");
   }
 }
 

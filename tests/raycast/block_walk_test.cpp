@@ -5,11 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <ostream>
 #include <random>
 #include <vector>
 
 #include "pose/raycast/block_walk.hpp"
 #include "pose/raycast/reference_queries.hpp"
+#include "pose/raycast/simd.hpp"
 #include "common/test_maps.hpp"
 
 namespace pose::raycast {
@@ -92,6 +95,16 @@ TEST(BlockWalk, SkipBlockLeavesTheWalkerExactlyAsSteppingDoes) {
   EXPECT_GT(voxels, 10000000u);
 }
 
+/// The batch queries on each SIMD path (forced with POSE_SIMD; paths the CPU lacks skip).
+class BlockWalkPaths : public ::testing::TestWithParam<SimdPath> {
+ protected:
+  void SetUp() override {
+    if (!cpuSupports(GetParam())) GTEST_SKIP() << "this CPU cannot run " << simdPathName(GetParam());
+    setenv("POSE_SIMD", simdPathName(GetParam()).c_str(), 1);
+  }
+  void TearDown() override { unsetenv("POSE_SIMD"); }
+};
+
 /// Compares castRay with the voxel walk for `n` rays on `m`; origins inside and outside.
 void expectCastRaysEqual(const map::OccupancyMap& m, SegmentGen& gen, int n, double origin_spread_m) {
   for (int i = 0; i < n; ++i) {
@@ -120,7 +133,7 @@ TEST(BlockWalk, CastRayEqualsTheVoxelWalkOnRandomBlockMaps) {
   }
 }
 
-TEST(BlockWalk, CastRaysBatchEqualsTheVoxelWalk) {
+TEST_P(BlockWalkPaths, CastRaysBatchEqualsTheVoxelWalk) {
   const map::OccupancyMap m = test::randomBlockMap(11);
   SegmentGen gen(8);
   std::vector<Vector3d> o(20000), d(20000);
@@ -139,7 +152,7 @@ TEST(BlockWalk, CastRaysBatchEqualsTheVoxelWalk) {
   }
 }
 
-TEST(BlockWalk, UnknownCountsEqualTheVoxelWalkOnRandomBlockMaps) {
+TEST_P(BlockWalkPaths, UnknownCountsEqualTheVoxelWalkOnRandomBlockMaps) {
   SegmentGen gen(9);
   size_t bundles = 0, nonempty = 0;
   for (uint32_t seed = 1; seed <= 6; ++seed) {
@@ -168,5 +181,13 @@ TEST(BlockWalk, UnknownCountsEqualTheVoxelWalkOnRandomBlockMaps) {
   EXPECT_GT(nonempty, bundles / 2);
 }
 
+INSTANTIATE_TEST_SUITE_P(EveryPath, BlockWalkPaths,
+                         ::testing::Values(SimdPath::kScalar, SimdPath::kAvx2, SimdPath::kAvx512),
+                         [](const auto& path) { return simdPathName(path.param); });
+
 }  // namespace
+
+/// Test names and messages print the path's name.
+void PrintTo(SimdPath p, std::ostream* os) { *os << simdPathName(p); }
+
 }  // namespace pose::raycast

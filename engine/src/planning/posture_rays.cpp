@@ -14,6 +14,7 @@
 #include "pose/raycast/block_walk.hpp"
 #include "pose/raycast/ray_queries.hpp"
 #include "pose/raycast/ray_walker.hpp"
+#include "pose/raycast/simd.hpp"
 
 namespace pose::planning::internal {
 namespace {
@@ -309,7 +310,11 @@ void castPostureRays(const map::OccupancyMap& map, const PostureRegion& region, 
   job.codes = region.codes.data();
   job.pass_blocks = region.pass_blocks.data();
   job.voxel_masks = voxel_masks->data();
-  walkPostureRaysScalar(job);
+  switch (raycast::simdPath()) {
+    case raycast::SimdPath::kAvx512: walkPostureRaysAvx512(job); break;
+    case raycast::SimdPath::kAvx2: walkPostureRaysAvx2(job); break;
+    case raycast::SimdPath::kScalar: walkPostureRaysScalar(job); break;
+  }
 }
 
 }  // namespace pose::planning::internal

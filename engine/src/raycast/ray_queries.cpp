@@ -12,6 +12,7 @@
 #include "pose/raycast/block_walk.hpp"
 #include "pose/raycast/internal/key_bitset.hpp"
 #include "pose/raycast/internal/voxel_marks.hpp"
+#include "raycast/internal/bundle_walk.hpp"
 #include "raycast/internal/unknown_walk.hpp"
 
 namespace pose::raycast {
@@ -118,6 +119,17 @@ std::vector<RayCastResult> castRays(const map::OccupancyMap& map, std::span<cons
     requireDirection(directions_W[i], what);
   }
   std::vector<RayCastResult> out;
+  {
+    // The SIMD path takes the same ends and lengths as castValidRay computes.
+    std::vector<Vector3d> ends(origins_W.size());
+    std::vector<double> lengths(origins_W.size());
+    for (size_t i = 0; i < origins_W.size(); ++i) {
+      const Vector3d dir = directions_W[i] / directions_W[i].norm();
+      ends[i] = clampedEnd(map, origins_W[i], dir, max_range_m);
+      lengths[i] = (ends[i] - origins_W[i]).norm();
+    }
+    if (internal::castRaysSimd(map, origins_W, ends, lengths, policy, parallel, &out)) return out;
+  }
   out.resize(origins_W.size());
   auto cast = [&](size_t begin, size_t end) {
     MapBlocks blocks(map);
@@ -154,6 +166,35 @@ size_t countMarks(const internal::VoxelMarks& marks) {
   return n;
 }
 
+/// The SIMD path of the unknown counts: the bundle's unknown voxels in the window before
+/// each ray's first occupied one, then the exact region test; false when it does not apply.
+template <typename Mark>
+bool markUnknownSimd(const map::OccupancyMap& map, const Vector3d& origin_W, std::span<const Vector3d> directions_W,
+                     const UnknownCountOptions& o, const CountWindow& window, Mark&& mark) {
+  std::vector<Vector3d> ends;
+  ends.reserve(directions_W.size());
+  for (const Vector3d& d : directions_W) {
+    Vector3d end_W;
+    if (unknownWalkEnd(map, origin_W, d, o, &end_W)) ends.push_back(end_W);
+  }
+  thread_local std::vector<uint64_t> found;  // reused: the planner asks many times per cycle
+  if (!internal::unknownReachedSimd(map, origin_W, ends, window.lo, window.hi, &found)) return false;
+  // Keys strictly inside the region's key range pass the centre test without computing it.
+  map::VoxelKey inner_lo = window.lo, inner_hi = window.hi;
+  if (o.region_W && map.keyRangeOfBox(*o.region_W, &inner_lo, &inner_hi)) {
+    inner_lo += map::VoxelKey::Ones();
+    inner_hi -= map::VoxelKey::Ones();
+  }
+  constexpr uint64_t kMask = (uint64_t{1} << 21) - 1;
+  for (const uint64_t p : found) {
+    const map::VoxelKey k(window.lo.x() + static_cast<int>(p & kMask), window.lo.y() + static_cast<int>((p >> 21) & kMask),
+                          window.lo.z() + static_cast<int>(p >> 42));
+    const bool inner = (k.array() >= inner_lo.array()).all() && (k.array() <= inner_hi.array()).all();
+    if (inner || !o.region_W || o.region_W->contains(map.centerOf(k))) mark(k);
+  }
+  return true;
+}
+
 /// Runs body(begin, end) over the directions, on oneTBB workers or inline.
 template <typename Body>
 void forDirections(size_t n, bool parallel, Body&& body) {
@@ -179,7 +220,9 @@ std::vector<uint64_t> collectUnknownReached(const map::OccupancyMap& map, const 
   thread_local internal::KeyBitset bits;
   if (bits.reset(window.lo, window.hi, kMaxWindowBits)) {
     auto mark = [&](const map::VoxelKey& k) { bits.set(k); };
-    for (const Vector3d& d : directions_W) walkUnknown(blocks, origin_W, d, options, window, mark);
+    if (!markUnknownSimd(map, origin_W, directions_W, options, window, mark)) {
+      for (const Vector3d& d : directions_W) walkUnknown(blocks, origin_W, d, options, window, mark);
+    }
     bits.collectAndClear(&keys);  // ascending packed order by the bitset's layout
     return keys;
   }
@@ -206,6 +249,10 @@ size_t countUnknownReached(const map::OccupancyMap& map, const Vector3d& origin_
   if (window.empty) return 0;
   internal::KeyBitset bits;
   if (bits.reset(window.lo, window.hi, kMaxWindowBits)) {
+    // The SIMD path walks the bundle on one thread (fast enough; the count is the same).
+    if (markUnknownSimd(map, origin_W, directions_W, options, window, [&](const map::VoxelKey& k) { bits.set(k); })) {
+      return bits.countAndClear();
+    }
     forDirections(directions_W.size(), options.parallel, [&](size_t begin, size_t end) {
       MapBlocks blocks(map);
       for (size_t i = begin; i < end; ++i) {

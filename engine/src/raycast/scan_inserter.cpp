@@ -11,9 +11,11 @@
 #include <sstream>
 
 #include "pose/core/error.hpp"
+#include "pose/raycast/block_walk.hpp"
 #include "pose/raycast/internal/dense_mark_window.hpp"
+#include "pose/raycast/internal/free_space_kernels.hpp"
 #include "pose/raycast/internal/voxel_marks.hpp"
-#include "pose/raycast/ray_walker.hpp"
+#include "pose/raycast/simd.hpp"
 
 namespace pose::raycast {
 namespace {
@@ -30,8 +32,7 @@ struct RayEnd {
   map::VoxelKey end_key = map::VoxelKey::Zero();
 };
 
-RayEnd rayEnd(const map::OccupancyMap& map, const Vector3d& origin_W, const Vector3f& point,
-              double max_range_m) {
+RayEnd rayEnd(const map::OccupancyMap& map, const Vector3d& origin_W, const Vector3f& point, double max_range_m) {
   RayEnd r;
   const Vector3d p = point.cast<double>();
   if (!p.allFinite()) return r;
@@ -66,46 +67,6 @@ struct RayCounts {
   }
 };
 
-/// Calls mark(key, is_endpoint) for the voxels of one valid ray. Free voxels exclude the
-/// end voxel, also for cut rays, exactly as OctoMap's computeRayKeys does.
-template <typename Mark>
-POSE_ALWAYS_INLINE void walkRay(const Vector3d& origin_W, const RayEnd& r, double inv_resolution,
-                                Mark&& mark) {
-  RayWalker walker(origin_W, r.end_W, inv_resolution);
-  map::VoxelKey key = map::VoxelKey::Zero();
-  for (int n = walker.numVoxels() - 1; n > 0; --n) {
-    walker.step(&key);
-    mark(key, false);
-  }
-  if (r.kind == RayKind::kEndpoint) mark(r.end_key, true);
-}
-
-/// Walks the valid rays of points [begin, end). (Stepping 4 rays in lockstep to overlap
-/// their DDA dependency chains was measured at +4 %, within noise: not kept.)
-template <typename Mark>
-POSE_ALWAYS_INLINE void walkRange(const map::OccupancyMap& map, const Vector3d& origin_W,
-                                  std::span<const Vector3f> points_W, double max_range_m,
-                                  size_t begin, size_t end, Mark&& mark) {
-  const double inv_resolution = 1.0 / map.resolution();
-  for (size_t i = begin; i < end; ++i) {
-    const RayEnd r = rayEnd(map, origin_W, points_W[i], max_range_m);
-    if (r.kind == RayKind::kEndpoint || r.kind == RayKind::kTruncated) {
-      walkRay(origin_W, r, inv_resolution, mark);
-    }
-  }
-}
-
-/// Runs body(begin, end) over [0, n) on TBB workers or inline.
-template <typename Body>
-void forRange(size_t n, size_t grain, bool parallel, Body&& body) {
-  if (parallel) {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, grain),
-                      [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
-  } else {
-    body(size_t{0}, n);
-  }
-}
-
 /// Box of keys covering the origin and every valid ray end (the walks stay inside it).
 struct KeyBox {
   map::VoxelKey lo = map::VoxelKey::Constant(std::numeric_limits<int>::max());
@@ -120,13 +81,34 @@ struct KeyBox {
   }
 };
 
+/// Runs body(begin, end) over [0, n) on TBB workers or inline.
+template <typename Body>
+void forRange(size_t n, size_t grain, bool parallel, Body&& body) {
+  if (parallel) {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, grain),
+                      [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
+  } else {
+    body(size_t{0}, n);
+  }
+}
+
 }  // namespace
 
+/// Per-ray results of pass 0 and the marking scratch, kept between scans.
 struct ScanInserter::Scratch {
+  // Pass 0, one entry per point: the walk's end in voxel units (the origin itself for a
+  // skipped point: an empty walk) and, for endpoints, the end voxel.
+  std::vector<double> end_x, end_y, end_z;
+  std::vector<uint8_t> is_endpoint;
+  std::vector<map::VoxelKey> end_key;
+  KeyBox box;
   DenseMarkWindow window;
-  tbb::enumerable_thread_specific<std::vector<uint32_t>> touched;  // dense: local blocks
-  internal::VoxelMarks merged;                                     // sparse path
+  std::vector<uint32_t> local_blocks;  // dense: touched window blocks
+  internal::VoxelMarks merged;         // sparse path
   tbb::enumerable_thread_specific<internal::VoxelMarks> per_thread;
+  // What pass 2 applies: blocks in ascending packed order and their marks.
+  std::vector<uint64_t> packed_blocks;
+  std::vector<const uint8_t*> block_marks;
 };
 
 ScanInserter::ScanInserter(const ScanInsertOptions& options)
@@ -150,122 +132,172 @@ ScanInsertStats ScanInserter::insert(const Vector3d& origin_W,
     throw InvalidArgument(os.str());
   }
   const map::VoxelKey origin_key = map->keyOf(origin_W);  // throws OutOfRange, names the point
-  const double max_range = options_.max_range_m;
-  const bool parallel = options_.parallel;
+  const SimdPath path = simdPath();                          // throws for a bad POSE_SIMD
 
-  // Pass 0: classify every ray and bound the keys the walks can reach.
+  ScanInsertStats stats = classifyRays(origin_W, origin_key, points_W, *map);
+  // Pass 1 marks voxels (map read-only); pass 2 allocates the touched blocks in sorted
+  // packed order (map layout independent of threads and path) and applies each voxel's
+  // single update: occupied wins over free.
+  const bool dense = markDense(origin_W, *map, static_cast<int>(path));
+  if (!dense) markSparse(origin_W, *map);
+  applyMarks(dense, map, &stats);
+  return stats;
+}
+
+ScanInsertStats ScanInserter::classifyRays(const Vector3d& origin_W, const map::VoxelKey& origin_key,
+                                           std::span<const Vector3f> points_W, const map::OccupancyMap& map) {
+  Scratch& s = *scratch_;
+  const size_t n = points_W.size();
+  s.end_x.resize(n);
+  s.end_y.resize(n);
+  s.end_z.resize(n);
+  s.is_endpoint.resize(n);
+  s.end_key.resize(n);
+  const double inv_res = 1.0 / map.resolution();
+  const Vector3d origin_vox = origin_W * inv_res;
   tbb::combinable<RayCounts> counts_of;
   tbb::combinable<KeyBox> box_of;
-  forRange(points_W.size(), kRayGrain, parallel, [&](size_t begin, size_t end) {
+  forRange(n, kRayGrain, options_.parallel, [&](size_t begin, size_t end) {
     RayCounts& c = counts_of.local();
     KeyBox& b = box_of.local();
     for (size_t i = begin; i < end; ++i) {
-      const RayEnd r = rayEnd(*map, origin_W, points_W[i], max_range);
+      const RayEnd r = rayEnd(map, origin_W, points_W[i], options_.max_range_m);
       c.count(r.kind);
-      if (r.kind == RayKind::kEndpoint || r.kind == RayKind::kTruncated) b.extend(r.end_key);
+      const bool valid = r.kind == RayKind::kEndpoint || r.kind == RayKind::kTruncated;
+      if (valid) b.extend(r.end_key);
+      // The same products RayWalker(origin_W, end_W, inv_res) forms.
+      const Vector3d end_vox = valid ? Vector3d(r.end_W * inv_res) : origin_vox;
+      s.end_x[i] = end_vox.x();
+      s.end_y[i] = end_vox.y();
+      s.end_z[i] = end_vox.z();
+      s.is_endpoint[i] = r.kind == RayKind::kEndpoint;
+      s.end_key[i] = r.end_key;
     }
   });
   RayCounts counts;
   counts_of.combine_each([&](const RayCounts& c) { counts.add(c); });
-  KeyBox box;
-  box.extend(origin_key);
-  box_of.combine_each([&](const KeyBox& b) { box.extend(b); });
-
+  s.box = KeyBox{};
+  s.box.extend(origin_key);
+  box_of.combine_each([&](const KeyBox& b) { s.box.extend(b); });
   ScanInsertStats stats;
-  stats.points_total = points_W.size();
+  stats.points_total = n;
   stats.points_endpoint = counts.endpoint;
   stats.points_truncated = counts.truncated;
   stats.points_non_finite = counts.non_finite;
   stats.points_out_of_range = counts.out_of_range;
+  return stats;
+}
 
-  // Pass 1 marks voxels (map read-only); pass 2 allocates the touched blocks in sorted
-  // packed order (map layout independent of threads and path) and applies each voxel's
-  // single update: occupied wins over free.
-  std::vector<uint64_t> packed_blocks;
-  std::vector<const uint8_t*> block_marks;
-  DenseMarkWindow& window = scratch_->window;
-  const bool dense = window.reset(box.lo, box.hi, options_.dense_window_max_voxels);
-  std::vector<uint32_t> local_blocks;
-  if (dense) {
-    for (auto& t : scratch_->touched) t.clear();
-    auto mark_rays = [&]<bool kAtomic>(size_t begin, size_t end) {
-      std::vector<uint32_t>& touched = scratch_->touched.local();
-      walkRange(*map, origin_W, points_W, max_range, begin, end,
-                [&](const map::VoxelKey& key, bool endpoint) POSE_ALWAYS_INLINE_LAMBDA {
-                  window.mark<kAtomic>(
-                      key, endpoint ? DenseMarkWindow::kOccupiedBit : DenseMarkWindow::kFreeBit,
-                      &touched);
-                });
-    };
-    if (parallel) {
-      forRange(points_W.size(), kRayGrain, true,
-               [&](size_t b, size_t e) { mark_rays.template operator()<true>(b, e); });
-    } else {
-      mark_rays.template operator()<false>(0, points_W.size());
+bool ScanInserter::markDense(const Vector3d& origin_W, const map::OccupancyMap& map, int simd_path) {
+  Scratch& s = *scratch_;
+  DenseMarkWindow& window = s.window;
+  if (!window.reset(s.box.lo, s.box.hi, options_.dense_window_max_voxels)) return false;
+  window.assignBases(map);
+  internal::FreeSpaceJob job;
+  const Vector3d origin_vox = origin_W * (1.0 / map.resolution());
+  for (int a = 0; a < 3; ++a) {
+    job.origin[a] = origin_vox[a];
+    job.window_key[a] = window.originKey()[a];
+  }
+  job.end_x = s.end_x.data();
+  job.end_y = s.end_y.data();
+  job.end_z = s.end_z.data();
+  job.num_rays = s.end_x.size();
+  job.blocks_x = window.blocksX();
+  job.blocks_y = window.blocksY();
+  job.bases = window.bases();
+  job.sink = window.sinkOffset();
+  job.marks = window.marks();
+  const bool parallel = options_.parallel;
+  auto kernel = internal::markFreeSpaceScalar;
+  if (simd_path == static_cast<int>(SimdPath::kAvx2)) kernel = internal::markFreeSpaceAvx2;
+  if (simd_path == static_cast<int>(SimdPath::kAvx512)) kernel = internal::markFreeSpaceAvx512;
+  // Free space first (threads store the same bit), then the endpoints OR theirs in.
+  forRange(job.num_rays, kRayGrain, parallel, [&](size_t b, size_t e) { kernel(job, b, e, parallel); });
+  forRange(job.num_rays, kRayGrain, parallel, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      if (!s.is_endpoint[i]) continue;
+      if (parallel) {
+        window.markOccupied<true>(s.end_key[i]);
+      } else {
+        window.markOccupied<false>(s.end_key[i]);
+      }
     }
-    for (const auto& t : scratch_->touched) local_blocks.insert(local_blocks.end(), t.begin(), t.end());
-    std::vector<std::pair<uint64_t, uint32_t>> order(local_blocks.size());
-    for (size_t i = 0; i < local_blocks.size(); ++i) {
-      order[i] = {map::packBlock(window.blockIndex(local_blocks[i])), local_blocks[i]};
+  });
+  window.touchedBlocks(&s.local_blocks);
+  std::vector<std::pair<uint64_t, uint32_t>> order(s.local_blocks.size());
+  for (size_t i = 0; i < order.size(); ++i) {
+    order[i] = {map::packBlock(window.blockIndex(s.local_blocks[i])), s.local_blocks[i]};
+  }
+  std::sort(order.begin(), order.end());
+  s.packed_blocks.resize(order.size());
+  s.block_marks.resize(order.size());
+  for (size_t i = 0; i < order.size(); ++i) {
+    s.packed_blocks[i] = order[i].first;
+    s.local_blocks[i] = order[i].second;
+    s.block_marks[i] = window.blockMarks(order[i].second);
+  }
+  return true;
+}
+
+void ScanInserter::markSparse(const Vector3d& origin_W, const map::OccupancyMap& map) {
+  Scratch& s = *scratch_;
+  internal::VoxelMarks& merged = s.merged;
+  merged.clear();
+  const Vector3d origin_vox = origin_W * (1.0 / map.resolution());
+  auto mark_rays = [&](internal::VoxelMarks& marks, size_t begin, size_t end) {
+    MapBlocks blocks(map);
+    for (size_t i = begin; i < end; ++i) {
+      RayWalker walker(origin_vox, Vector3d(s.end_x[i], s.end_y[i], s.end_z[i]), 1.0);
+      internal::walkFreeSpace(
+          walker,
+          [&](const map::BlockIndex& b) {
+            const map::OccupancyBlock* block = blocks.find(b);
+            return block != nullptr && block->summary().allClampedFree();
+          },
+          [&](const map::VoxelKey& k) { marks.raise(k, DenseMarkWindow::kFreeBit); });
+      if (s.is_endpoint[i]) marks.raise(s.end_key[i], DenseMarkWindow::kOccupiedBit);
     }
-    std::sort(order.begin(), order.end());
-    packed_blocks.resize(order.size());
-    block_marks.resize(order.size());
-    for (size_t i = 0; i < order.size(); ++i) {
-      packed_blocks[i] = order[i].first;
-      local_blocks[i] = order[i].second;
-      block_marks[i] = window.blockMarks(order[i].second);
-    }
+  };
+  const size_t n = s.end_x.size();
+  if (options_.parallel) {
+    for (auto& m : s.per_thread) m.clear();
+    forRange(n, kRayGrain, true, [&](size_t b, size_t e) { mark_rays(s.per_thread.local(), b, e); });
+    for (const auto& m : s.per_thread) merged.mergeFrom(m);
   } else {
-    internal::VoxelMarks& merged = scratch_->merged;
-    merged.clear();
-    auto mark_rays = [&](internal::VoxelMarks& marks, size_t begin, size_t end) {
-      walkRange(*map, origin_W, points_W, max_range, begin, end,
-                [&](const map::VoxelKey& key, bool endpoint) POSE_ALWAYS_INLINE_LAMBDA {
-                  marks.raise(key, endpoint ? DenseMarkWindow::kOccupiedBit
-                                            : DenseMarkWindow::kFreeBit);
-                });
-    };
-    if (parallel) {
-      for (auto& m : scratch_->per_thread) m.clear();
-      forRange(points_W.size(), kRayGrain, true, [&](size_t b, size_t e) {
-        mark_rays(scratch_->per_thread.local(), b, e);
-      });
-      for (const auto& m : scratch_->per_thread) merged.mergeFrom(m);
-    } else {
-      mark_rays(merged, 0, points_W.size());
-    }
-    for (const size_t slot : merged.sortedSlots()) {
-      packed_blocks.push_back(merged.packedIndex(slot));
-      block_marks.push_back(merged.marks(slot).data());
-    }
+    mark_rays(merged, 0, n);
   }
+  s.packed_blocks.clear();
+  s.block_marks.clear();
+  for (const size_t slot : merged.sortedSlots()) {
+    s.packed_blocks.push_back(merged.packedIndex(slot));
+    s.block_marks.push_back(merged.marks(slot).data());
+  }
+}
 
-  std::vector<map::OccupancyBlock*> blocks(packed_blocks.size());
-  for (size_t i = 0; i < packed_blocks.size(); ++i) {
-    blocks[i] = &map->getOrCreateBlock(map::unpackBlock(packed_blocks[i]));
-  }
+void ScanInserter::applyMarks(bool dense, map::OccupancyMap* map, ScanInsertStats* stats) {
+  Scratch& s = *scratch_;
+  std::vector<map::OccupancyBlock*> blocks(s.packed_blocks.size());
+  for (size_t i = 0; i < blocks.size(); ++i) blocks[i] = &map->getOrCreateBlock(map::unpackBlock(s.packed_blocks[i]));
   const uint64_t stamp = map->beginWrite();
   std::atomic<size_t> voxels_free{0}, voxels_occupied{0};
-  forRange(blocks.size(), 16, parallel, [&](size_t begin, size_t end) {
+  forRange(blocks.size(), 16, options_.parallel, [&](size_t begin, size_t end) {
     size_t n_free = 0, n_occ = 0;
     for (size_t i = begin; i < end; ++i) {
-      // Marks are bit sets: kOccupiedBit (a hit) wins, kFreeBit alone is a miss; the map
-      // keeps the block's summary and generation.
-      const map::OccupancyMap::BlockUpdateResult r = map->applyUpdates(*blocks[i], block_marks[i], stamp);
+      // Marks are bit sets: kOccupiedBit (a hit) wins, kFreeBit alone is a miss.
+      const map::OccupancyMap::BlockUpdateResult r = map->applyUpdates(*blocks[i], s.block_marks[i], stamp);
       n_free += static_cast<size_t>(r.misses);
       n_occ += static_cast<size_t>(r.hits);
-      if (dense) window.clearBlock(local_blocks[i]);
+      if (dense) s.window.clearBlock(s.local_blocks[i]);
     }
     voxels_free += n_free;
     voxels_occupied += n_occ;
   });
-  if (dense) window.markClean();
-  last_touched_ = std::move(packed_blocks);
-  stats.voxels_free = voxels_free;
-  stats.voxels_occupied = voxels_occupied;
-  stats.blocks_touched = blocks.size();
-  return stats;
+  if (dense) s.window.markClean();
+  last_touched_ = s.packed_blocks;
+  stats->voxels_free = voxels_free;
+  stats->voxels_occupied = voxels_occupied;
+  stats->blocks_touched = blocks.size();
 }
 
 }  // namespace pose::raycast

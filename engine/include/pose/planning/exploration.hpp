@@ -67,6 +67,8 @@ class GainEvaluator {
   void clear() { cache_.clear(); }
   size_t evaluations() const { return evaluations_; }
   const GainOptions& options() const { return options_; }
+  /// The ray bundle of g(n) (unit vectors, level body).
+  const std::vector<Vector3d>& directions() const { return directions_; }
 
  private:
   GainOptions options_;

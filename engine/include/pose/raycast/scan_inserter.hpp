@@ -6,7 +6,10 @@
 /// updated once. The parallel run gives exactly the serial result.
 ///
 /// Cost: one DDA walk per ray plus one byte mark per voxel step; hash lookups only once
-/// per touched block per scan.
+/// per touched block per scan. A map block whose voxels are all at the lower clamp is
+/// crossed without marking (a miss there changes nothing, the saving OctoMap relies on);
+/// endpoints in it are still hits. The free-space walk runs on the SIMD path simdPath()
+/// picks (POSE_SIMD forces one); every path gives the same map, bit for bit.
 #include <cstddef>
 #include <limits>
 #include <memory>
@@ -36,9 +39,9 @@ struct ScanInsertStats {
   size_t points_truncated = 0;    ///< beyond max_range: cut, free space only
   size_t points_non_finite = 0;   ///< NaN/inf coordinates: skipped
   size_t points_out_of_range = 0; ///< finite but beyond the key range: skipped
-  size_t voxels_free = 0;         ///< voxels updated with a miss
+  size_t voxels_free = 0;         ///< voxels updated with a miss (none in clamped blocks)
   size_t voxels_occupied = 0;     ///< voxels updated with a hit
-  size_t blocks_touched = 0;      ///< map blocks updated
+  size_t blocks_touched = 0;      ///< map blocks updated (lastTouchedBlocks().size())
 };
 
 /// Owns its options and scratch buffers; reuse one instance across scans.
@@ -59,11 +62,20 @@ class ScanInserter {
                          map::OccupancyMap* map);
 
   /// Packed indices (map::packBlock) of the blocks the last insert() updated, ascending:
-  /// lets incremental consumers (coverage, frontiers) look only at what changed.
+  /// lets incremental consumers (coverage, frontiers) look only at what changed. A clamped
+  /// block the scan only crossed is not among them (it did not change).
   const std::vector<uint64_t>& lastTouchedBlocks() const { return last_touched_; }
 
  private:
   struct Scratch;
+  // The passes of insert(): 0 classifies the rays and bounds their keys; 1 marks free and
+  // occupied voxels (dense window or sparse block hash; the map is read only); 2 applies
+  // one update per marked voxel, blocks in ascending packed order.
+  ScanInsertStats classifyRays(const Vector3d& origin_W, const map::VoxelKey& origin_key,
+                               std::span<const Vector3f> points_W, const map::OccupancyMap& map);
+  bool markDense(const Vector3d& origin_W, const map::OccupancyMap& map, int simd_path);
+  void markSparse(const Vector3d& origin_W, const map::OccupancyMap& map);
+  void applyMarks(bool dense, map::OccupancyMap* map, ScanInsertStats* stats);
   ScanInsertOptions options_;
   std::unique_ptr<Scratch> scratch_;
   std::vector<uint64_t> last_touched_;

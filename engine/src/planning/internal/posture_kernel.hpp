@@ -5,8 +5,7 @@
 // (bit p: the ray lies in posture p's band) ORed in; G(p) is then the number of box voxels
 // with bit p. The same voxels as walking the map ray by ray (posture.cpp keeps that walk as
 // the reference), in three implementations with identical results: scalar (RayWalker,
-// crossing blocks with nothing to count or stop at); the SIMD walks come with the SIMD
-// dispatch.
+// crossing blocks with nothing to count or stop at) and 8- / 16-lane AVX2 / AVX-512.
 // Plain arrays only (the SIMD units must not instantiate inline code of baseline units).
 #include <cstddef>
 #include <cstdint>
@@ -42,5 +41,7 @@ struct PostureWalkJob {
 };
 
 void walkPostureRaysScalar(const PostureWalkJob& job);
+void walkPostureRaysAvx2(const PostureWalkJob& job);
+void walkPostureRaysAvx512(const PostureWalkJob& job);
 
 }  // namespace pose::planning::internal
