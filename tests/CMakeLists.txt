@@ -9,12 +9,18 @@ function(pose_add_test name)
 endfunction()
 
 pose_add_test(pose_map_test
-  SOURCES map/occupancy_map_test.cpp map/map_snapshot_test.cpp
+  SOURCES map/occupancy_map_test.cpp map/map_snapshot_test.cpp map/block_summary_test.cpp
   DEPS pose::map)
 pose_add_test(pose_raycast_test
   SOURCES raycast/ray_walker_test.cpp raycast/scan_inserter_test.cpp
-          raycast/ray_queries_test.cpp raycast/mesh_scene_test.cpp
+          raycast/ray_queries_test.cpp raycast/mesh_scene_test.cpp raycast/block_walk_test.cpp
+          raycast/simd_paths_test.cpp
   DEPS pose::raycast pose::sim)
+# The kernels on a scene's map after a mission, on every SIMD path (raycast and planning).
+pose_add_test(pose_kernels_scene_test
+  SOURCES raycast/scene_parity_test.cpp
+  DEPS pose::sim pose::planning)
+target_compile_definitions(pose_kernels_scene_test PRIVATE POSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 pose_add_test(pose_octomap_peer_test
   SOURCES raycast/octomap_peer_test.cpp
   DEPS pose::sim pose_octomap_peer)
@@ -24,6 +30,7 @@ pose_add_test(pose_sensors_test
 pose_add_test(pose_planning_test
   SOURCES planning/tsp_solver_test.cpp planning/tsplib_test.cpp planning/explore_test.cpp
           planning/posture_test.cpp planning/arrival_posture_test.cpp planning/tour_costs_test.cpp
+          planning/caches_test.cpp
   DEPS pose::planning)
 pose_add_test(pose_sim_test
   SOURCES sim/scene_test.cpp sim/mission_test.cpp
