@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -48,7 +49,9 @@ Recorded runPose(bool record) {
   size_t progress_calls = 0;
   hooks.progress = [&](const sim::TimeSample&, double) { ++progress_calls; };
   if (record) {
-    run.mcap = test::freshTmpDir("record_mission") / "mission.mcap";
+    // One folder per test: ctest runs each test of this file as its own process, in parallel.
+    const std::string test_name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    run.mcap = test::freshTmpDir("record_mission_" + test_name) / "mission.mcap";
     recorder = std::make_unique<MissionRecorder>(run.mcap, spot, world.class_names);
     hooks = recorder->hooks(hooks);
   }
