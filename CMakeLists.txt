@@ -23,6 +23,8 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(Ccache)
 include(Warnings)
 include(Dependencies)
+# Before the modules: their INSTALL_INTERFACE include paths read CMAKE_INSTALL_INCLUDEDIR.
+include(GNUInstallDirs)
 
 add_subdirectory(engine)
 add_subdirectory(proto)
