@@ -22,9 +22,11 @@ pose_add_test(pose_sensors_test
   SOURCES sensors/lidar_model_test.cpp sensors/omni_camera_test.cpp
   DEPS pose::sensors pose::sim opencv_ccalib)
 pose_add_test(pose_planning_test
-  SOURCES planning/tsp_solver_test.cpp planning/tsplib_test.cpp planning/explore_test.cpp
-          planning/posture_test.cpp
+  SOURCES planning/tsp_solver_test.cpp planning/tsplib_test.cpp planning/tsp_corpus_test.cpp
+          planning/explore_test.cpp planning/posture_test.cpp
   DEPS pose::planning)
+target_compile_definitions(pose_planning_test PRIVATE
+                           POSE_TSP_CORPUS="${PROJECT_SOURCE_DIR}/bench/data/planner_tsp_corpus.txt")
 pose_add_test(pose_sim_test
   SOURCES sim/scene_test.cpp sim/mission_test.cpp
   DEPS pose::sim nlohmann_json::nlohmann_json)

@@ -9,6 +9,7 @@
 
 #include "pose/core/error.hpp"
 #include "pose/core/rotation.hpp"
+#include "pose/planning/tsp/tsp_corpus.hpp"
 #include "pose/planning/tsp/tsp_solver.hpp"
 
 namespace pose::planning {
@@ -233,6 +234,7 @@ Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::Obje
     to.max_iterations = config_.tsp_iterations;
     to.seed = config_.seed;
     to.warm_start = warmStart(nodes);
+    dumpTspProblemIfAsked(matrix, TourEnds::openFrom(0), to);  // POSE_TSP_DUMP=DIR: benchmark corpus
     const TspResult r = solveTsp(matrix, TourEnds::openFrom(0), to);
     for (size_t k = 1; k < r.order.size(); ++k) plan.tour.push_back(nodes[static_cast<size_t>(r.order[k] - 1)]);
     plan.stats.tour_cost = r.cost;
