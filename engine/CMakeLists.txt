@@ -61,7 +61,8 @@ set_source_files_properties(src/sim/scene_loader.cpp PROPERTIES
 
 pose_add_module(planning
   SOURCES src/planning/tsp/cost_matrix.cpp src/planning/tsp/held_karp.cpp
-          src/planning/tsp/tour_search.cpp src/planning/tsp/tsp_solver.cpp
+          src/planning/tsp/symmetric_reduction.cpp src/planning/tsp/candidates.cpp
+          src/planning/tsp/one_tree.cpp src/planning/tsp/lin_kernighan.cpp src/planning/tsp/tsp_solver.cpp
           src/planning/tsp/tsplib.cpp src/planning/tsp/tsp_corpus.cpp
           src/planning/traversability.cpp src/planning/path_search.cpp src/planning/exploration.cpp
           src/planning/semantic_viewpoints.cpp src/planning/exploration_planner.cpp

@@ -22,11 +22,14 @@ pose_add_test(pose_sensors_test
   SOURCES sensors/lidar_model_test.cpp sensors/omni_camera_test.cpp
   DEPS pose::sensors pose::sim opencv_ccalib)
 pose_add_test(pose_planning_test
-  SOURCES planning/tsp_solver_test.cpp planning/tsplib_test.cpp planning/tsp_corpus_test.cpp
-          planning/explore_test.cpp planning/posture_test.cpp
+  SOURCES planning/tsp_solver_test.cpp planning/tsplib_test.cpp planning/tsp_lk_test.cpp
+          planning/tsp_corpus_test.cpp planning/explore_test.cpp planning/posture_test.cpp
   DEPS pose::planning)
+# The tour solver's private parts (reduction, candidates, LK moves) are tested white-box.
+target_include_directories(pose_planning_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src/planning/tsp)
 target_compile_definitions(pose_planning_test PRIVATE
-                           POSE_TSP_CORPUS="${PROJECT_SOURCE_DIR}/bench/data/planner_tsp_corpus.txt")
+                           POSE_TSP_CORPUS="${PROJECT_SOURCE_DIR}/bench/data/planner_tsp_corpus.txt"
+                           POSE_TSP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/planning/data")
 pose_add_test(pose_sim_test
   SOURCES sim/scene_test.cpp sim/mission_test.cpp
   DEPS pose::sim nlohmann_json::nlohmann_json)

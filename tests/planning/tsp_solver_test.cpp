@@ -7,8 +7,11 @@
 #include <limits>
 #include <numeric>
 #include <random>
+#include <string>
+#include <thread>
 
 #include "pose/core/error.hpp"
+#include "pose/planning/tsp/tsplib.hpp"
 
 namespace pose::planning {
 namespace {
@@ -93,7 +96,7 @@ TEST(TspSolver, HeuristicMatchesHeldKarpOnSmallInstances) {
   // switched off so the local search itself is checked.
   std::mt19937_64 rng(11);
   TspOptions heuristic{.time_limit_ms = std::numeric_limits<double>::infinity(),
-                       .max_iterations = 300, .exact_max_nodes = 0};
+                       .max_iterations = 100, .exact_max_nodes = 0};
   int checked = 0;
   for (int trial = 0; trial < 300; ++trial) {
     const int n = 4 + trial % 9;
@@ -126,7 +129,7 @@ TEST(TspSolver, OpenPathIsNeverWorseThanTheCutClosedTour) {
   // as well: here on sizes where both runs converge within the budget.
   std::mt19937_64 rng(3);
   const TspOptions options{.time_limit_ms = std::numeric_limits<double>::infinity(),
-                           .max_iterations = 3000};
+                           .max_iterations = 500};
   for (int n : {15, 30, 45, 60}) {
     for (int rep = 0; rep < 4; ++rep) {
       const CostMatrix c = randomEuclidean(n, rng);
@@ -207,6 +210,85 @@ TEST(TspSolver, TrivialSizes) {
   EXPECT_EQ(solveTsp(two, TourEnds::openBetween(0, 1)).order, (std::vector<int>{0, 1}));
 }
 
+TEST(TspSolver, AsymmetricHeuristicMatchesBruteForce) {
+  // The 2n-node reduction and its moves against the plainest reference there is: every
+  // order, for asymmetric instances up to 9 nodes, all three tour kinds.
+  std::mt19937_64 rng(19);
+  const TspOptions heuristic{.time_limit_ms = std::numeric_limits<double>::infinity(),
+                             .max_iterations = 100, .exact_max_nodes = 0};
+  int checked = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    const int n = 4 + trial % 6;  // 4..9
+    const CostMatrix c = randomAsymmetric(n, rng);
+    ASSERT_FALSE(c.isSymmetric());
+    for (const TourEnds& ends : allEnds(n, rng)) {
+      const TspResult r = solveTsp(c, ends, heuristic);
+      expectValidOrder(r.order, n, ends);
+      EXPECT_NEAR(r.cost, bruteForce(c, ends), kCostTolerance) << "trial " << trial << " kind "
+                                                                << static_cast<int>(ends.kind);
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 72);
+}
+
+TEST(TspSolver, TsplibToursAreValidAndNearOptimalInEveryKind) {
+  // Real instances (one uniform, one clustered drilling problem): valid tours of every kind,
+  // and the closed tour at most 1 % above the proven optimum within a fixed budget.
+  for (const auto& [name, optimum] : {std::pair{"berlin52", 7542.0}, std::pair{"pr76", 108159.0}}) {
+    const TsplibInstance inst = readTsplib(std::string(POSE_TSP_TEST_DATA) + "/" + name + ".tsp");
+    const int n = inst.dimension;
+    const TspOptions budget{.time_limit_ms = std::numeric_limits<double>::infinity(), .max_iterations = 300};
+    for (const TourEnds& ends : {TourEnds::closed(7), TourEnds::openFrom(7), TourEnds::openBetween(7, n - 3)}) {
+      const TspResult r = solveTsp(inst.costs, ends, budget);
+      expectValidOrder(r.order, n, ends);
+      EXPECT_NEAR(r.cost, tourCost(inst.costs, r.order, ends.kind), kCostTolerance);
+      if (ends.kind == TourKind::kClosed) {
+        EXPECT_LE(r.cost, 1.01 * optimum) << name;
+        EXPECT_GE(r.cost, optimum) << name;
+      }
+    }
+  }
+}
+
+TEST(TspSolver, SameTourOnEveryRunAndThreadCount) {
+  // The fixed-iteration mode is a pure function of its inputs: the same tour from one
+  // thread, and from four threads solving the same problem at once.
+  std::mt19937_64 rng(29);
+  const CostMatrix sym = randomEuclidean(120, rng), asym = randomAsymmetric(90, rng);
+  const TspOptions options{.time_limit_ms = std::numeric_limits<double>::infinity(), .max_iterations = 150,
+                           .seed = 77};
+  for (const CostMatrix* c : {&sym, &asym}) {
+    for (const TourEnds& ends : {TourEnds::closed(3), TourEnds::openFrom(3), TourEnds::openBetween(3, 40)}) {
+      const TspResult first = solveTsp(*c, ends, options);
+      std::vector<TspResult> parallel(4);
+      std::vector<std::thread> threads;
+      for (auto& slot : parallel) threads.emplace_back([&, out = &slot] { *out = solveTsp(*c, ends, options); });
+      for (auto& t : threads) t.join();
+      for (const TspResult& r : parallel) {
+        EXPECT_EQ(r.order, first.order);
+        EXPECT_EQ(r.cost, first.cost);
+        EXPECT_EQ(r.iterations, 150);
+      }
+      TspOptions other_seed = options;
+      other_seed.seed = 78;
+      EXPECT_EQ(solveTsp(*c, ends, other_seed).iterations, 150);
+    }
+  }
+}
+
+TEST(TspSolver, StopsAtTheTargetCost) {
+  std::mt19937_64 rng(31);
+  const CostMatrix c = randomEuclidean(150, rng);
+  const TspOptions long_run{.time_limit_ms = std::numeric_limits<double>::infinity(), .max_iterations = 2000};
+  const double good = solveTsp(c, TourEnds::closed(0), long_run).cost;
+  TspOptions target = long_run;
+  target.target_cost = good * 1.05;  // the first local search already gets there
+  const TspResult r = solveTsp(c, TourEnds::closed(0), target);
+  EXPECT_LE(r.cost, good * 1.05);
+  EXPECT_LT(r.iterations, 2000);
+}
+
 TEST(TspSolver, BadInputGivesClearErrors) {
   auto message = [](auto&& fn) {
     try {
@@ -228,6 +310,8 @@ TEST(TspSolver, BadInputGivesClearErrors) {
   EXPECT_NE(message([&] { solveTsp(c, TourEnds::openFrom(0), {.warm_start = {1, 0, 2}}); }).find("starts at 1"),
             std::string::npos);
   EXPECT_NE(message([&] { solveTsp(c, TourEnds::closed(0), {.time_limit_ms = -1}); }).find("time_limit_ms"),
+            std::string::npos);
+  EXPECT_NE(message([&] { solveTsp(c, TourEnds::closed(0), {.ascent_iterations = -2}); }).find("ascent_iterations"),
             std::string::npos);
 }
 

@@ -2,57 +2,21 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
 
 #include "pose/core/error.hpp"
-#include "tour_search.hpp"
+#include "candidates.hpp"
+#include "lin_kernighan.hpp"
+#include "symmetric_reduction.hpp"
 
 namespace pose::planning {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-/// Closed-ATSP matrix equivalent to the requested tour kind (see tsp_solver.hpp).
-std::vector<double> closedEquivalent(const CostMatrix& costs, const TourEnds& ends) {
-  const int n = costs.size();
-  std::vector<double> m = costs.rowMajor();
-  auto at = [&](int i, int j) -> double& {
-    return m[static_cast<size_t>(i) * static_cast<size_t>(n) + static_cast<size_t>(j)];
-  };
-  if (ends.kind == TourKind::kOpenFreeEnd) {
-    for (int i = 0; i < n; ++i) at(i, ends.start) = 0.0;  // returning to start is free
-  } else if (ends.kind == TourKind::kOpenFixedEnd) {
-    // Any tour avoiding end -> start pays at least `big`, more than every path costs.
-    const double big = (costs.maxCost() + 1.0) * static_cast<double>(n + 1);
-    for (int i = 0; i < n; ++i) at(i, ends.start) = big;
-    for (int j = 0; j < n; ++j) at(ends.end, j) = big;
-    at(ends.end, ends.start) = 0.0;
-  }
-  return m;
-}
-
-/// The k cheapest partners of each node, by min(cost(i, j), cost(j, i)); ties by index.
-std::vector<std::vector<int>> neighbourLists(const CostMatrix& costs, int k) {
-  const int n = costs.size();
-  k = std::clamp(k, 1, n - 1);
-  std::vector<std::vector<int>> lists(n);
-  std::vector<int> others;
-  for (int i = 0; i < n; ++i) {
-    others.clear();
-    for (int j = 0; j < n; ++j)
-      if (j != i) others.push_back(j);
-    auto key = [&](int j) { return std::min(costs(i, j), costs(j, i)); };
-    std::partial_sort(others.begin(), others.begin() + k, others.end(), [&](int a, int b) {
-      const double ka = key(a), kb = key(b);
-      return ka != kb ? ka < kb : a < b;
-    });
-    lists[i].assign(others.begin(), others.begin() + k);
-  }
-  return lists;
-}
 
 /// Nearest-neighbour order from the start (the fixed end, if any, kept for last).
 std::vector<int> nearestNeighbourOrder(const CostMatrix& costs, const TourEnds& ends) {
@@ -129,6 +93,48 @@ double tourCost(const CostMatrix& costs, const std::vector<int>& order, TourKind
   return sum;
 }
 
+namespace {
+
+/// Iterated Lin–Kernighan on the symmetric reduction: candidates, one LK descent from the
+/// start order, then kick + LK rounds (a kicked tour is kept when not worse than the best;
+/// equal lets the search drift on plateaus) until the budget, deadline or target.
+std::vector<int> iteratedLinKernighan(const CostMatrix& costs, const TourEnds& ends, const TspOptions& options,
+                                      const std::vector<int>& start_order, const std::function<double()>& elapsed_ms,
+                                      int64_t* iterations) {
+  const internal::SymmetricProblem problem(costs, ends);
+  const std::vector<int> first_tour = problem.toTour(start_order);
+  double first_cost = 0.0;
+  for (size_t k = 0; k < first_tour.size(); ++k)
+    first_cost += problem.cost(first_tour[k], first_tour[(k + 1) % first_tour.size()]);
+  internal::CandidateSet candidates = internal::alphaCandidates(
+      problem, first_cost, {.per_node = options.neighbours, .ascent_iterations = options.ascent_iterations});
+  internal::LinKernighan search(problem, std::move(candidates.lists), std::move(candidates.penalties), {});
+  search.setTour(first_tour);
+  search.optimize();
+  std::vector<int> best = search.tour();
+  double best_cost = search.cost();
+  uint64_t rng = options.seed;
+  const bool has_deadline = std::isfinite(options.time_limit_ms);
+  const double tolerance = 1e-12 * std::max(1.0, std::abs(best_cost));
+  *iterations = 0;
+  while (options.max_iterations < 0 || *iterations < options.max_iterations) {
+    if (has_deadline && elapsed_ms() >= options.time_limit_ms) break;
+    if (problem.toOriginalCost(best_cost) <= options.target_cost) break;
+    search.kick(&rng);
+    search.optimize();
+    ++*iterations;
+    if (search.cost() <= best_cost + tolerance) {
+      best_cost = search.cost();
+      best = search.tour();
+    } else {
+      search.restore(best, best_cost);
+    }
+  }
+  return problem.toOrder(best);
+}
+
+}  // namespace
+
 TspResult solveTsp(const CostMatrix& costs, const TourEnds& ends, const TspOptions& options) {
   const auto t0 = Clock::now();
   const int n = costs.size();
@@ -137,50 +143,24 @@ TspResult solveTsp(const CostMatrix& costs, const TourEnds& ends, const TspOptio
                   "TspOptions", "time_limit_ms", options.time_limit_ms, "must be >= 0");
   requireArgument(options.neighbours >= 1, "TspOptions", "neighbours", options.neighbours,
                   "must be >= 1");
+  requireArgument(options.ascent_iterations >= 0, "TspOptions", "ascent_iterations",
+                  static_cast<double>(options.ascent_iterations), "must be >= 0");
   std::vector<int> start_order;
   if (!options.warm_start.empty()) start_order = checkedWarmStart(options.warm_start, ends, n);
 
-  auto elapsedMs = [&] {
+  const std::function<double()> elapsed_ms = [&] {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   };
   if (n <= std::min(options.exact_max_nodes, kMaxExactNodes) || n <= 3) {
     TspResult exact = solveTspExact(costs, ends);
-    exact.elapsed_ms = elapsedMs();
+    exact.elapsed_ms = elapsed_ms();
     return exact;
   }
-
-  const std::vector<double> closed = closedEquivalent(costs, ends);
-  internal::TourSearch search(n, closed, neighbourLists(costs, options.neighbours));
-  search.setTour(start_order.empty() ? nearestNeighbourOrder(costs, ends) : start_order);
-  search.localSearch();
-  std::vector<int> best = search.tour();
-  double best_cost = search.cost();
-
-  uint64_t rng = options.seed;
-  const int window = std::clamp(n / 4, 8, 50);
-  const bool has_deadline = std::isfinite(options.time_limit_ms);
-  int64_t iterations = 0;
-  // Accept a kicked tour when it is not worse than the best (equal lets the search drift
-  // on plateaus). Threshold acceptance (up to 0.1 of a mean edge worse, with returns to the
-  // best) was measured on the quality report and did not help.
-  while (options.max_iterations < 0 || iterations < options.max_iterations) {
-    if (has_deadline && elapsedMs() >= options.time_limit_ms) break;
-    search.kick(&rng, window);
-    search.localSearch();
-    ++iterations;
-    if (search.cost() <= best_cost + 1e-9) {
-      best_cost = search.cost();
-      best = search.tour();
-    } else {
-      search.restore(best);
-    }
-  }
-
+  if (start_order.empty()) start_order = nearestNeighbourOrder(costs, ends);
   TspResult result;
-  result.order = std::move(best);
+  result.order = iteratedLinKernighan(costs, ends, options, start_order, elapsed_ms, &result.iterations);
   result.cost = tourCost(costs, result.order, ends.kind);
-  result.iterations = iterations;
-  result.elapsed_ms = elapsedMs();
+  result.elapsed_ms = elapsed_ms();
   if (ends.kind == TourKind::kOpenFixedEnd && result.order.back() != ends.end) {
     throw std::logic_error("solveTsp: fixed end lost (encoding bug)");
   }
