@@ -16,7 +16,7 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 /// without a better bound. The first tree is exact, the others are
 /// taken on the sparse graph of the k cheapest edges per node plus that tree (LKH also
 /// ascends on a sparse graph); the penalties of the best bound are returned.
-std::vector<float> ascend(OneTreeSolver& tree, double upper_bound, int iterations, int sparse_k) {
+std::vector<float> ascend(OneTreeSolver& tree, double upper_bound, const CandidateOptions& options) {
   const int n = tree.size();
   std::vector<float> pi(n, 0.0f), best_pi = pi;
   std::vector<double> last_g(n, 0.0), dir(n);
@@ -25,7 +25,8 @@ std::vector<float> ascend(OneTreeSolver& tree, double upper_bound, int iteration
   constexpr int kPatience = 3;
   double current = tree.solve(pi), best = current, lambda = 0.5;
   int stale = 0;
-  for (int it = 0; it < iterations; ++it) {
+  for (int it = 0; it < options.ascent_iterations; ++it) {
+    if (options.stop_ascent && options.stop_ascent()) break;
     double norm = 0.0;
     for (int v = 0; v < n; ++v) {
       const double g = tree.degree()[v] - 2.0;
@@ -36,7 +37,7 @@ std::vector<float> ascend(OneTreeSolver& tree, double upper_bound, int iteration
     if (norm == 0.0 || upper_bound <= current) break;  // the 1-tree is a tour: bound tight
     const double step = lambda * (upper_bound - current) / norm;
     for (int v = 0; v < n; ++v) pi[v] += static_cast<float>(step * dir[v]);
-    current = tree.solveSparse(pi, sparse_k);
+    current = tree.solveSparse(pi, options.ascent_neighbours);
     if (current > best) {
       best = current;
       best_pi = pi;
@@ -72,7 +73,7 @@ CandidateSet alphaCandidates(const SymmetricProblem& p, double upper_bound, cons
     return out;
   }
   OneTreeSolver tree(p);
-  const std::vector<float> pi = ascend(tree, upper_bound, options.ascent_iterations, options.ascent_neighbours);
+  const std::vector<float> pi = ascend(tree, upper_bound, options);
   out.lower_bound = tree.solve(pi);
   out.penalties.assign(pi.begin(), pi.end());
   const int k = std::clamp(options.per_node, 1, std::max(1, n - 1));

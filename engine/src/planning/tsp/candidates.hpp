@@ -2,6 +2,7 @@
 // Candidate edges for the Lin–Kernighan search: alpha-nearness (Helsgaun 2000) from a
 // minimum 1-tree, after a short Held–Karp subgradient ascent on node penalties π (private
 // to the tsp module).
+#include <functional>
 #include <vector>
 
 #include "symmetric_reduction.hpp"
@@ -12,6 +13,8 @@ struct CandidateOptions {
   int per_node = 7;             ///< candidates per node (the hub is added on top)
   int ascent_iterations = 30;   ///< subgradient steps; 0 = alpha from the plain 1-tree
   int ascent_neighbours = 10;   ///< cheapest edges per node in the ascent's sparse graph
+  /// Asked before each ascent step; true ends the ascent early (a deadline). Empty: never.
+  std::function<bool()> stop_ascent = {};
 };
 
 struct CandidateSet {

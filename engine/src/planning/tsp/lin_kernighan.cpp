@@ -10,7 +10,7 @@ namespace pose::planning::internal {
 LinKernighan::LinKernighan(const SymmetricProblem& problem, std::vector<std::vector<int>> candidates,
                            std::vector<double> penalties, const LinKernighanOptions& options)
     : p_(problem), cand_(std::move(candidates)), pi_(std::move(penalties)), options_(options),
-      n_(problem.size()), pos_(problem.size()), queued_(problem.size(), 0) {
+      n_(problem.size()), pos_(problem.size()), added_(problem.size()), queued_(problem.size(), 0) {
   if (pi_.empty()) pi_.assign(n_, 0.0);
   for (const double x : pi_) offset_ += 2.0 * x;
   double largest = 1.0;
@@ -67,14 +67,20 @@ bool LinKernighan::between(int a, int b, int c) const {
 }
 
 bool LinKernighan::addedInChain(int u, int v) const {
-  for (const auto& [a, b] : added_)
-    if ((a == u && b == v) || (a == v && b == u)) return true;
-  return false;
+  // A node gains at most two added edges in a chain (they are never removed again).
+  const AddedEdges& a = added_[u];
+  return a.chain == chain_ && (a.partner[0] == v || a.partner[1] == v);
 }
 
-bool LinKernighan::removable(int u, int v) const {
-  return !p_.isFixed(u, v) && (added_.empty() || !addedInChain(u, v));
+void LinKernighan::markAdded(int u, int v) {
+  for (const auto& [a, b] : {std::pair{u, v}, std::pair{v, u}}) {
+    AddedEdges& e = added_[a];
+    if (e.chain != chain_) e = {chain_, {b, -1}};
+    else e.partner[1] = b;
+  }
 }
+
+bool LinKernighan::removable(int u, int v) const { return !p_.isFixed(u, v) && !addedInChain(u, v); }
 
 void LinKernighan::reversePath(int a, int b) {
   int i = pos_[a], len = pos_[b] - pos_[a];
@@ -195,8 +201,8 @@ int LinKernighan::best3OptMove(int t1, int t2, double* g0, double* gain, int bre
   }
   if (best6 < 0) return -1;
   make3OptMove(t1, t2, best3, best4, best5, best6, best_case);
-  added_.emplace_back(t2, best3);
-  added_.emplace_back(best4, best5);
+  markAdded(t2, best3);
+  markAdded(best4, best5);
   *g0 = best_g4;
   return best6;
 }
@@ -207,7 +213,7 @@ bool LinKernighan::improveFrom(int t1) {
     if (p_.isFixed(t1, t2)) continue;
     double g0 = c(t1, t2);
     flips_.clear();
-    added_.clear();
+    ++chain_;  // forgets the previous chain's added edges
     touched_.clear();
     for (int step = 0;; ++step) {
       double gain = 0.0;
@@ -216,14 +222,12 @@ bool LinKernighan::improveFrom(int t1) {
         for (const int v : touched_) push(v);
         cost_ -= gain;
         flips_.clear();
-        added_.clear();
         return true;
       }
       if (next < 0 || step + 1 >= options_.max_steps) break;
       t2 = next;
     }
     undoChain();
-    added_.clear();
   }
   return false;
 }

@@ -65,6 +65,7 @@ class LinKernighan {
   bool between(int a, int b, int c) const;
   bool removable(int u, int v) const;
   bool addedInChain(int u, int v) const;
+  void markAdded(int u, int v);
   void push(int v);
 
   /// Reverses the tour path a … b (forwards), or the complement, whichever is shorter.
@@ -99,7 +100,13 @@ class LinKernighan {
   bool reversed_ = false;
   // The chain in progress.
   std::vector<std::pair<int, int>> flips_;   ///< (start position, length) of each reversal
-  std::vector<std::pair<int, int>> added_;
+  /// Edges added by the chain in progress, per node (valid while chain == chain_).
+  struct AddedEdges {
+    uint64_t chain = 0;
+    int partner[2] = {-1, -1};
+  };
+  std::vector<AddedEdges> added_;
+  uint64_t chain_ = 0;
   std::vector<int> touched_;
   // Nodes whose neighbourhood changed (don't-look bits off).
   std::vector<int> queue_;

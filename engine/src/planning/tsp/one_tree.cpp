@@ -11,15 +11,27 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 OneTreeSolver::OneTreeSolver(const SymmetricProblem& p)
     : n_(p.size()), w0_(static_cast<size_t>(n_) * static_cast<size_t>(n_)) {
   fixed_weight_ = -static_cast<float>(p.forbiddenCost());
+  const double forbidden = p.forbiddenCost();
   for (int u = 0; u < n_; ++u) {
     float* row = &w0_[static_cast<size_t>(u) * static_cast<size_t>(n_)];
     for (int v = 0; v < n_; ++v) {
-      if (u == v || p.forbidden(u, v)) row[v] = kInf;
-      else row[v] = static_cast<float>(p.candidateCost(u, v));
+      const double c = p.cost(u, v);
+      row[v] = c < forbidden ? static_cast<float>(c) : kInf;
     }
+    row[u] = kInf;
+  }
+  if (const int h = p.hub(); h >= 0) {  // hub edges are priced as edges into the start
+    for (int v = 0; v < n_; ++v) {
+      if (v == h || p.forbidden(h, v)) continue;
+      w0_[static_cast<size_t>(h) * static_cast<size_t>(n_) + static_cast<size_t>(v)] =
+          w0_[static_cast<size_t>(v) * static_cast<size_t>(n_) + static_cast<size_t>(h)] =
+              static_cast<float>(p.candidateCost(h, v));
+    }
+  }
+  for (int u = 0; u < n_; ++u) {
     for (const int v : p.fixedPartners(u)) {
       if (v < 0) continue;
-      row[v] = fixed_weight_;
+      w0_[static_cast<size_t>(u) * static_cast<size_t>(n_) + static_cast<size_t>(v)] = fixed_weight_;
       if (v > u) fixed_real_ += p.candidateCost(u, v);  // the bound counts their real cost
     }
   }

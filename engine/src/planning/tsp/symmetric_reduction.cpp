@@ -16,8 +16,11 @@ SymmetricProblem::SymmetricProblem(const CostMatrix& costs, const TourEnds& ends
   fixed_.assign(static_cast<size_t>(size_), {-1, -1});
   const int s = ends.start;
   if (form_ != Form::kTwin) {
-    for (int i = 0; i < n_; ++i)
-      for (int j = 0; j < n_; ++j) at(i, j) = i == j ? 0.0 : costs(i, j);
+    const std::vector<double>& rows = costs.rowMajor();
+    for (int i = 0; i < n_; ++i) {
+      std::copy_n(rows.begin() + static_cast<std::ptrdiff_t>(i) * n_, n_, &at(i, 0));
+      at(i, i) = 0.0;
+    }
     if (form_ == Form::kDummy) {
       hub_ = n_;  // cost(D, j) = 0 for every j
       fix(hub_, s);

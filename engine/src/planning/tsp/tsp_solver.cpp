@@ -106,15 +106,19 @@ std::vector<int> iteratedLinKernighan(const CostMatrix& costs, const TourEnds& e
   double first_cost = 0.0;
   for (size_t k = 0; k < first_tour.size(); ++k)
     first_cost += problem.cost(first_tour[k], first_tour[(k + 1) % first_tour.size()]);
-  internal::CandidateSet candidates = internal::alphaCandidates(
-      problem, first_cost, {.per_node = options.neighbours, .ascent_iterations = options.ascent_iterations});
+  const bool has_deadline = std::isfinite(options.time_limit_ms);
+  // Under a deadline the ascent gets at most half of it (the kicks need the rest); a
+  // fixed-iteration run never reads the clock.
+  internal::CandidateOptions candidate_options{.per_node = options.neighbours,
+                                               .ascent_iterations = options.ascent_iterations};
+  if (has_deadline) candidate_options.stop_ascent = [&] { return elapsed_ms() > 0.5 * options.time_limit_ms; };
+  internal::CandidateSet candidates = internal::alphaCandidates(problem, first_cost, candidate_options);
   internal::LinKernighan search(problem, std::move(candidates.lists), std::move(candidates.penalties), {});
   search.setTour(first_tour);
   search.optimize();
   std::vector<int> best = search.tour();
   double best_cost = search.cost();
   uint64_t rng = options.seed;
-  const bool has_deadline = std::isfinite(options.time_limit_ms);
   const double tolerance = 1e-12 * std::max(1.0, std::abs(best_cost));
   *iterations = 0;
   while (options.max_iterations < 0 || *iterations < options.max_iterations) {
