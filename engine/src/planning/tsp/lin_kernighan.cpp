@@ -21,6 +21,8 @@ LinKernighan::LinKernighan(const SymmetricProblem& problem, std::vector<std::vec
       largest = std::max(largest, c(u, v));
     }
   }
+  for (int u = 0; u < n_; ++u)
+    if (u != p_.hub()) list_breadth_ = std::max(list_breadth_, static_cast<int>(cand_[u].size()));
   // Gains below this are rounding noise: costs carry ~16 significant digits.
   eps_ = 1e-12 * largest;
 }
@@ -217,7 +219,13 @@ bool LinKernighan::improveFrom(int t1) {
     touched_.clear();
     for (int step = 0;; ++step) {
       double gain = 0.0;
-      const int next = best3OptMove(t1, t2, &g0, &gain, step == 0 ? n_ : options_.deep_breadth);
+      // Every candidate in the first step (the hub's list holds every node), the full
+      // regular lists in the next wide steps, deep_breadth afterwards.
+      // (Measured: wide steps help the symmetric forms, on the 2n form they cost more than they
+      // find, so there only the first step is wide.)
+      const int wide = p_.twinForm() ? 1 : options_.wide_steps;
+      const int breadth = step == 0 ? n_ : step < wide ? list_breadth_ : options_.deep_breadth;
+      const int next = best3OptMove(t1, t2, &g0, &gain, breadth);
       if (gain > eps_) {
         for (const int v : touched_) push(v);
         cost_ -= gain;

@@ -19,7 +19,8 @@ namespace pose::planning::internal {
 
 struct LinKernighanOptions {
   int max_steps = 30;        ///< tentative 3-opt steps per chain (depth ≈ 3 × this)
-  int deep_breadth = 3;      ///< candidates tried for t3 and t5 after the first step
+  int wide_steps = 3;        ///< first steps of a chain that try whole candidate lists
+  int deep_breadth = 3;      ///< candidates tried for t3 and t5 in the later steps
   int walk_kick_percent = 30; ///< share of kicks whose cut edges come from a candidate walk
   int long_kick_percent = 20; ///< share of kicks cutting edges drawn by cost² (between clusters)
   int segment_window = 50;    ///< tour positions spanned by the other (segment) kicks
@@ -95,6 +96,7 @@ class LinKernighan {
   LinKernighanOptions options_;
   int n_;
   double eps_;
+  int list_breadth_ = 1;  ///< longest candidate list but the hub's
   std::vector<int> t_, pos_;
   double cost_ = 0.0;  ///< transformed
   bool reversed_ = false;

@@ -41,6 +41,8 @@ class SymmetricProblem {
   /// The node whose edges are free (dummy D, or in_start of an asymmetric free end); -1 if
   /// none. Every other node gets it as an extra candidate so the end can move anywhere.
   int hub() const { return hub_; }
+  /// True for the 2n-node form of an asymmetric matrix.
+  bool twinForm() const { return form_ == Form::kTwin; }
   /// Largest cost an allowed edge can have; forbidden edges cost more.
   double forbiddenCost() const { return forbidden_cost_; }
 
