@@ -1,5 +1,6 @@
-// Tour solver speed: a fixed number of perturbation rounds (deterministic work) on random
-// instances; items = perturbation rounds.
+// Tour solver speed: a fixed number of kicks (each followed by a Lin–Kernighan descent:
+// deterministic work) on random instances, set-up (reduction, ascent, candidates, first
+// descent) included; items = kicks.
 #include <benchmark/benchmark.h>
 
 #include <cmath>

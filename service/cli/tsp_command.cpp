@@ -55,7 +55,7 @@ CommandRunner addTspCommand(CLI::App& app) {
   cmd->add_flag("--open", args->open, "open path from the first node, free end");
   cmd->add_option("--time-ms", args->time_ms, "deadline in milliseconds")->capture_default_str();
   cmd->add_option("--iterations", args->iterations,
-                  "perturbation rounds (-1: until the deadline; fixed count = deterministic)")
+                  "kicks, each followed by an LK descent (-1: until the deadline; fixed count = deterministic)")
       ->capture_default_str();
   cmd->add_option("--seed", args->seed, "random seed")->capture_default_str();
   cmd->add_flag("--json", args->json, "print one JSON line {\"n\", \"length\", \"ms\"}");
