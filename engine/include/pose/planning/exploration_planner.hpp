@@ -65,7 +65,10 @@ struct PlannerConfig {
   /// Nearest (by path cost) semantic viewpoints that go into one tour; the rest wait for a
   /// later cycle (keeps the cost matrix, one Dijkstra field per node, within budget).
   int max_semantic_viewpoints = 16;
-  int64_t tsp_iterations = 200;          ///< fixed budget: cycles are deterministic
+  /// Tour-solver kicks per cycle: a fixed budget (no clock), so cycles are deterministic.
+  /// 100 reaches the 1 s solve on every problem of the planner corpus (n 13..23, median
+  /// 0.8 ms; docs/benchmarks.md "Planner corpus").
+  int64_t tsp_iterations = 100;
   /// Tour costs between viewpoints out of each other's sight: exact (Dijkstra) for this many
   /// nearest per viewpoint, estimated (see plan()) for the rest.
   int exact_neighbours = 6;
