@@ -184,7 +184,7 @@ TEST(TspSolver, WarmStartIsUsedAndNeverMadeWorse) {
   std::mt19937_64 rng(13);
   const CostMatrix c = randomEuclidean(120, rng);
   const TspResult first = solveTsp(c, TourEnds::openFrom(0), {.time_limit_ms = 1e9, .max_iterations = 300});
-  // Zero perturbation rounds: the result is the warm start after one local search.
+  // Zero kicks: the result is the warm start after one LK descent.
   const TspResult again = solveTsp(c, TourEnds::openFrom(0),
                                    {.time_limit_ms = 1e9, .max_iterations = 0, .warm_start = first.order});
   EXPECT_LE(again.cost, first.cost + kCostTolerance);
