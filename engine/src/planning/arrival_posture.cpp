@@ -59,12 +59,23 @@ TolerantChoice tolerantAimAlignedChoice(const PostureGains& g, const PostureGrid
 ArrivalPosture chooseArrivalPosture(const map::OccupancyMap& map, const semantic::ObjectModel* object,
                                     const Vector2d& position_W, double arrival_yaw_rad, double viewpoint_yaw_rad,
                                     const PlannerConfig& config, const RobotModel& robot) {
-  ArrivalPosture a;
-  a.yaw_rad = viewpoint_yaw_rad;
-  if (config.posture_mode == PostureMode::kLevel || object == nullptr) return a;
+  if (config.posture_mode == PostureMode::kLevel || object == nullptr) {
+    ArrivalPosture a;
+    a.yaw_rad = viewpoint_yaw_rad;
+    return a;
+  }
   const PostureQuery q{Vector3d(position_W.x(), position_W.y(), robot.lidar_height_m), viewpoint_yaw_rad,
                        object->box()};
-  a.gains = evaluatePostureGrid(map, {&q, 1}, config.posture)[0];
+  return arrivalPosture(evaluatePostureGrid(map, {&q, 1}, config.posture)[0], arrival_yaw_rad, viewpoint_yaw_rad,
+                        config, robot);
+}
+
+ArrivalPosture arrivalPosture(const PostureGains& gains, double arrival_yaw_rad, double viewpoint_yaw_rad,
+                              const PlannerConfig& config, const RobotModel& robot) {
+  ArrivalPosture a;
+  a.yaw_rad = viewpoint_yaw_rad;
+  if (config.posture_mode == PostureMode::kLevel) return a;
+  a.gains = gains;
   a.evaluated = true;
   if (!a.gains.adopt) {
     if (config.posture_mode == PostureMode::kAimAligned) a.yaw_rad = arrival_yaw_rad;

@@ -32,9 +32,16 @@ std::vector<CandidateRow> candidateTable(const map::OccupancyMap& map, const sem
       const double el = std::min(grid.half_fov_rad - pitch, 89.0 * kDegToRad);
       row.reach_height_m.push_back(std::clamp(sensor_height_m + r * std::tan(el), box.min().z(), box.max().z()));
     }
-    if (i < postures.size() && postures[i].adopt) {
-      row.pitch_rad = postures[i].pitch_rad;
-      row.roll_rad = postures[i].roll_rad;
+    if (i < postures.size()) {
+      const PostureGains& g = postures[i];
+      row.level_gain = g.level_gain;
+      row.posture_gain = g.best >= 0 && static_cast<size_t>(g.best) < g.gains.size() && g.adopt
+                             ? g.gains[static_cast<size_t>(g.best)]
+                             : g.level_gain;
+      if (g.adopt) {
+        row.pitch_rad = g.pitch_rad;
+        row.roll_rad = g.roll_rad;
+      }
     }
     const Vector3d cam(v.position_W.x() + view.camera_forward_m * std::cos(v.yaw_rad),
                        v.position_W.y() + view.camera_forward_m * std::sin(v.yaw_rad), view.camera_height_m);

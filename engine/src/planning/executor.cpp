@@ -106,14 +106,23 @@ std::optional<robot::Command> Executor::recover(const ExecutorInput& in) {
 
 std::optional<robot::Command> Executor::observeSemantic(const ExecutorInput& in) {
   if (!pending_) {
-    // Choose the observation once, on arrival, from the map as it is now.
+    // Choose the observation once, on arrival: the posture the candidate carries from
+    // sampling, re-evaluated only where the map changed along its rays since.
     PendingObservation p;
     p.yaw_rad = target_->yaw_rad;
     p.ask = advisor_ != nullptr;
     if (!p.ask) {
       const semantic::ObjectModel* object = in.objects ? in.objects->find(target_->object_id) : nullptr;
-      const ArrivalPosture a = chooseArrivalPosture(*in.map, object, in.position_W, in.yaw_rad, target_->yaw_rad,
-                                                    planner_.config(), planner_.robot());
+      ArrivalPosture a;
+      if (planner_.config().posture_mode == PostureMode::kLevel || object == nullptr) {
+        a = chooseArrivalPosture(*in.map, nullptr, in.position_W, in.yaw_rad, target_->yaw_rad, planner_.config(),
+                                 planner_.robot());
+      } else {
+        bool fresh = false;
+        a = arrivalPosture(carriedPosture(in, *object, &fresh), in.yaw_rad, target_->yaw_rad, planner_.config(),
+                           planner_.robot());
+        if (a.tilted) a.how += fresh ? "; re-evaluated (the map changed along its rays)" : "; carried from sampling";
+      }
       p.yaw_rad = a.yaw_rad;
       p.tilted = a.tilted;
       p.pitch_rad = a.pitch_rad;
@@ -165,7 +174,7 @@ std::optional<robot::Command> Executor::adviseAndObserve(const ExecutorInput& in
     q.object = in.objects ? in.objects->find(target_->object_id) : nullptr;
     q.panorama = in.panorama;
     q.grid = &cfg.posture;
-    if (q.object != nullptr) q.gains = postureGainsHere(in, *q.object);
+    if (q.object != nullptr) q.gains = carriedPosture(in, *q.object, nullptr);
     const ArrivalAdvice a = advisor_->advise(q);
     if (a.ok) {
       p.queue = a.postures_rad;
@@ -190,10 +199,15 @@ std::optional<robot::Command> Executor::adviseAndObserve(const ExecutorInput& in
   return postureCommand(in, pitch, roll);
 }
 
-PostureGains Executor::postureGainsHere(const ExecutorInput& in, const semantic::ObjectModel& object) const {
-  const PostureQuery q{Vector3d(in.position_W.x(), in.position_W.y(), planner_.robot().lidar_height_m),
-                       target_->yaw_rad, object.box()};
-  return evaluatePostureGrid(*in.map, {&q, 1}, planner_.config().posture)[0];
+PostureGains Executor::carriedPosture(const ExecutorInput& in, const semantic::ObjectModel& object, bool* fresh) {
+  // The candidate's own query (its position, yaw and scored box), so an unchanged map
+  // returns exactly the posture it was sampled with; a viewpoint without a box (not from a
+  // planning cycle) looks into the object's box as it is now.
+  const AlignedBox3d box = target_->object_box_W.isEmpty() ? object.box() : target_->object_box_W;
+  const size_t misses = planner_.postureCache().misses();
+  const PostureGains g = planner_.postureGains(*in.map, planner_.postureQuery(target_->position_W, target_->yaw_rad, box));
+  if (fresh != nullptr) *fresh = planner_.postureCache().misses() != misses;
+  return g;
 }
 
 robot::Command Executor::postureCommand(const ExecutorInput& in, double pitch_rad, double roll_rad) {

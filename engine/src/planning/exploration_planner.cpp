@@ -82,6 +82,16 @@ ExplorationPlanner::ExplorationPlanner(const PlannerConfig& config, const RobotM
   config_.semantic.footprint_length_m = robot.footprint_length_m;
   config_.semantic.footprint_width_m = robot.footprint_width_m;
   if (config_.cache_path_costs) path_costs_ = std::make_unique<PathCostCache>();
+  posture_cache_ = std::make_unique<PostureGridCache>(config_.posture);
+}
+
+PostureQuery ExplorationPlanner::postureQuery(const Vector2d& position_W, double yaw_rad,
+                                              const AlignedBox3d& object_box_W) const {
+  return {Vector3d(position_W.x(), position_W.y(), robot_.lidar_height_m), yaw_rad, object_box_W};
+}
+
+PostureGains ExplorationPlanner::postureGains(const map::OccupancyMap& map, const PostureQuery& query) {
+  return posture_cache_->evaluate(map, {&query, 1})[0];
 }
 
 ExplorationPlanner::~ExplorationPlanner() = default;
@@ -130,6 +140,19 @@ std::vector<Viewpoint> ExplorationPlanner::explorationNodes(const std::vector<Ex
   return nodes;
 }
 
+void ExplorationPlanner::attachPostures(const map::OccupancyMap& map, std::vector<SemanticCandidate>* candidates) {
+  // Eq. (4) for every candidate at sampling time (POSE Sec. IV-B (c)), in one call per
+  // object: those the cache cannot answer share the object's box and region grid.
+  std::vector<PostureQuery> queries;
+  queries.reserve(candidates->size());
+  for (const SemanticCandidate& c : *candidates) queries.push_back(postureQuery(c.position_W, c.yaw_rad, c.object_box_W));
+  const size_t misses = posture_cache_->misses();
+  const std::vector<PostureGains> gains = posture_cache_->evaluate(map, queries);
+  for (size_t i = 0; i < candidates->size(); ++i) (*candidates)[i].posture = gains[i];
+  cycle_postures_ += candidates->size();
+  cycle_posture_evaluations_ += posture_cache_->misses() - misses;
+}
+
 std::vector<Viewpoint> ExplorationPlanner::semanticNodes(const map::OccupancyMap& map,
                                                          const semantic::ObjectMap* objects, const Vector2d& robot_W,
                                                          double t_s) {
@@ -146,7 +169,8 @@ std::vector<Viewpoint> ExplorationPlanner::semanticNodes(const map::OccupancyMap
           config_.target_classes.end()) {
         continue;
       }
-      const std::vector<SemanticCandidate> c = candidate_cache_.candidates(map, grid_, field, *obj, config_.semantic, t_s);
+      std::vector<SemanticCandidate> c = candidate_cache_.candidates(map, grid_, field, *obj, config_.semantic, t_s);
+      if (config_.posture_mode != PostureMode::kLevel) attachPostures(map, &c);
       candidates_.insert(candidates_.end(), c.begin(), c.end());
       const std::optional<std::vector<int>> kept = pruner_ ? pruner_->keep(ctx, *obj, c) : std::nullopt;
       const std::vector<SemanticCandidate> chosen = kept ? keptCandidates(c, *kept, sectors_) : bestPerSector(c, sectors_);
@@ -168,6 +192,8 @@ std::vector<Viewpoint> ExplorationPlanner::semanticNodes(const map::OccupancyMap
     v.object_id = s.object_id;
     v.sector = s.sector;
     v.value = s.score_px2;
+    v.object_box_W = s.object_box_W;
+    v.posture = s.posture;
     nodes.push_back(v);
   }
   return nodes;
@@ -189,6 +215,7 @@ Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::Obje
       selectExplorationViewpoints(map, grid_, field, clusters, gains_, config_.exploration);
   const auto t2 = std::chrono::steady_clock::now();
   std::vector<Viewpoint> nodes = explorationNodes(evs);
+  cycle_postures_ = cycle_posture_evaluations_ = 0;
   const std::vector<Viewpoint> semantic = semanticNodes(map, objects, robot_W, t_s);
   nodes.insert(nodes.end(), semantic.begin(), semantic.end());
   const auto t3 = std::chrono::steady_clock::now();
@@ -196,6 +223,8 @@ Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::Obje
   plan.stats.exploration_viewpoints = evs.size();
   plan.stats.semantic_candidates = candidates_.size();
   plan.stats.semantic_viewpoints = semantic.size();
+  plan.stats.posture_candidates = cycle_postures_;
+  plan.stats.posture_evaluations = cycle_posture_evaluations_;
 
   if (!nodes.empty()) {
     const CostMatrix matrix = tourCostMatrix(grid_, field, robot_W, robot_yaw, nodes, robot_,
@@ -215,8 +244,9 @@ Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::Obje
   if (plannerProfiling()) {
     auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
     const auto t4 = std::chrono::steady_clock::now();
-    std::fprintf(stderr, "plan: field+frontiers %.1f ms (%zu clusters), exploration %.1f ms (%zu, gains %zu), semantic %.1f ms (%zu), tsp %.1f ms\n",
-                 ms(t0, t1), clusters.size(), ms(t1, t2), evs.size(), gains_.evaluations(), ms(t2, t3), semantic.size(), ms(t3, t4));
+    std::fprintf(stderr, "plan: field+frontiers %.1f ms (%zu clusters), exploration %.1f ms (%zu, gains %zu), semantic %.1f ms (%zu), tsp %.1f ms, postures %zu (%zu evaluated)\n",
+                 ms(t0, t1), clusters.size(), ms(t1, t2), evs.size(), gains_.evaluations(), ms(t2, t3), semantic.size(), ms(t3, t4),
+                 cycle_postures_, cycle_posture_evaluations_);
   }
   plan.stats.gain_evaluations = gains_.evaluations();
   plan.stats.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -74,7 +74,11 @@ std::vector<SemanticCandidate> scoredCandidates(const map::OccupancyMap& map, co
                                                 const SemanticViewpointOptions& o) {
   const std::vector<map::VoxelKey> voxels = object.voxels();
   std::vector<SemanticCandidate> out = sectorCandidates(object.id(), object.centroid(), o);
-  for (SemanticCandidate& v : out) v.score_px2 = visibilityScore(map, voxels, cameraAt(v, o), o);
+  const AlignedBox3d box = object.box();
+  for (SemanticCandidate& v : out) {
+    v.score_px2 = visibilityScore(map, voxels, cameraAt(v, o), o);
+    v.object_box_W = box;
+  }
   return out;
 }
 

@@ -258,9 +258,10 @@ std::string historySection(const ObjectHistory& h) {
 std::string tableSection(const ConsultFacts& f) {
   std::string s = "## Candidate table\n| id | sector | standoff m |";
   for (double p : f.pitches_rad) s += " reach at pitch " + deg(p) + " m |";
-  s += " S px2 | S in band px2 | posture (pitch, roll) deg | sector state |\n|---|---|---|";
+  s += " S px2 | S in band px2 | posture (pitch, roll) deg | G posture voxels | G level voxels | sector state |\n"
+       "|---|---|---|";
   for (size_t i = 0; i < f.pitches_rad.size(); ++i) s += "---|";
-  s += "---|---|---|---|\n";
+  s += "---|---|---|---|---|---|\n";
   for (const planning::CandidateRow& r : f.table) {
     // Appended cell by cell: GCC 12 warns falsely (-Wrestrict) on "literal" + string&&.
     auto cell = [&s](const std::string& v) {
@@ -281,6 +282,8 @@ std::string tableSection(const ConsultFacts& f) {
     posture += deg(r.roll_rad);
     posture += ')';
     cell(posture);
+    cell(std::to_string(r.posture_gain));
+    cell(std::to_string(r.level_gain));
     cell(r.sector_open ? "open" : "visited");
     s += '\n';
   }
@@ -299,7 +302,9 @@ std::string consultPrompt(const ConsultFacts& f, const SensorGeometry& g, const 
   s += "\n## Task\nKeep the candidates that can observe untinted regions of the object or sectors not yet seen, and "
        "prune the redundant ones (views that would only re-observe tinted surface). Keep at most " +
        std::to_string(f.max_keep) +
-       " ids from the candidate table. The posture is chosen separately; judge by position and the reach heights.\n";
+       " ids from the candidate table. Each candidate carries its posture (the body tilt it would observe with) and the "
+       "unknown voxels of the object's box that posture and a level one would reach; a kept candidate is visited with its "
+       "posture. Judge by position, the reach heights and those gains.\n";
   s += "Guardrail: once the object is mostly tinted (and seen from at least half of the sectors), declare it done with at most one further candidate.\n";
   s += "\nReply with JSON: {\"keep\": [ids], \"confidence\": 0..1, \"reason\": \"one sentence\", \"done\": true|false}.\n";
   return s;

@@ -57,4 +57,10 @@ ArrivalPosture chooseArrivalPosture(const map::OccupancyMap& map, const semantic
                                     const Vector2d& position_W, double arrival_yaw_rad, double viewpoint_yaw_rad,
                                     const PlannerConfig& config, const RobotModel& robot);
 
+/// The same decision from eq. (4)'s grid already at hand: the posture a candidate carries
+/// from sampling (ExplorationPlanner::postureGains). chooseArrivalPosture is this after
+/// evaluating the grid at the robot's position.
+ArrivalPosture arrivalPosture(const PostureGains& gains, double arrival_yaw_rad, double viewpoint_yaw_rad,
+                              const PlannerConfig& config, const RobotModel& robot);
+
 }  // namespace pose::planning

@@ -24,6 +24,9 @@ struct CandidateRow {
   double score_px2 = 0.0;         ///< S(v), the planar visibility score
   double tilted_score_px2 = 0.0;  ///< S(v) over the voxels inside the band of the adopted posture
   double pitch_rad = 0.0, roll_rad = 0.0;  ///< the adopted posture (level if none)
+  /// Eq. (4)'s gains, in unknown voxels of the inflated box: G* of the adopted posture and
+  /// G0 of the level one (both 0 when the candidate carries no posture grid).
+  size_t posture_gain = 0, level_gain = 0;
   bool sector_open = true;
 };
 

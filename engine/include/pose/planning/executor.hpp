@@ -128,8 +128,9 @@ class Executor {
   };
   std::optional<robot::Command> adviseAndObserve(const ExecutorInput& in);
   void completeObservation(const ExecutorInput& in);
-  /// Eq. (4) over the grid at the robot's position, facing the target viewpoint's yaw.
-  PostureGains postureGainsHere(const ExecutorInput& in, const semantic::ObjectModel& object) const;
+  /// Eq. (4) for the target viewpoint: the grid its candidate carries from sampling while
+  /// the map along its rays is unchanged, else evaluated afresh (`fresh` says which).
+  PostureGains carriedPosture(const ExecutorInput& in, const semantic::ObjectModel& object, bool* fresh);
   /// A kObserve at (pitch, roll) where the robot stands; counts it in postures().
   robot::Command postureCommand(const ExecutorInput& in, double pitch_rad, double roll_rad);
   ArrivalAdvisor* advisor_ = nullptr;

@@ -18,6 +18,7 @@
 #include "pose/planning/exploration.hpp"
 #include "pose/planning/path_search.hpp"
 #include "pose/planning/posture.hpp"
+#include "pose/planning/posture_cache.hpp"
 #include "pose/planning/semantic_viewpoints.hpp"
 #include "pose/planning/traversability.hpp"
 #include "pose/planning/viewpoint_pruner.hpp"
@@ -87,6 +88,10 @@ struct Viewpoint {
   uint32_t object_id = 0; ///< semantic only
   int sector = -1;        ///< semantic only
   double value = 0.0;     ///< exploration: reward r(P); semantic: S(v) in px²
+  /// Semantic: the candidate's object box (SemanticCandidate::object_box_W) and the posture
+  /// of eq. (4) it carries from sampling (pose-aware methods; empty otherwise).
+  AlignedBox3d object_box_W;
+  std::optional<PostureGains> posture;
   bool hasYaw() const { return kind == Kind::kSemantic; }
 };
 
@@ -94,6 +99,9 @@ struct PlanStats {
   double ms = 0.0;
   size_t frontier_clusters = 0, exploration_viewpoints = 0, semantic_candidates = 0, semantic_viewpoints = 0;
   size_t gain_evaluations = 0;  ///< cumulative
+  /// Eq. (4) grids this cycle: candidates given a posture, and how many of them had to be
+  /// evaluated (the rest were current in the posture cache).
+  size_t posture_candidates = 0, posture_evaluations = 0;
   double tour_cost = 0.0;
 };
 
@@ -139,6 +147,14 @@ class ExplorationPlanner {
   /// Semantic candidates of the last plan() (all surviving, before the per-sector choice).
   const std::vector<SemanticCandidate>& lastCandidates() const { return candidates_; }
 
+  /// Eq. (4)'s query for a semantic candidate or viewpoint: the level sensor at the LiDAR
+  /// height above its position, its base yaw, the object box it was scored against.
+  PostureQuery postureQuery(const Vector2d& position_W, double yaw_rad, const AlignedBox3d& object_box_W) const;
+  /// Eq. (4) through the planner's posture cache: the grid a candidate got at sampling while
+  /// no map block its rays can cross has changed since, else evaluated afresh (and cached).
+  PostureGains postureGains(const map::OccupancyMap& map, const PostureQuery& query);
+  const PostureGridCache& postureCache() const { return *posture_cache_; }
+
  private:
   std::vector<int> warmStart(const std::vector<Viewpoint>& nodes) const;
   /// The exploration viewpoints of this cycle as tour nodes (excluded places dropped).
@@ -148,6 +164,8 @@ class ExplorationPlanner {
   /// max_semantic_viewpoints. Sets candidates_.
   std::vector<Viewpoint> semanticNodes(const map::OccupancyMap& map, const semantic::ObjectMap* objects,
                                        const Vector2d& robot_W, double t_s);
+  /// Sets every candidate's posture (eq. 4) through the posture cache.
+  void attachPostures(const map::OccupancyMap& map, std::vector<SemanticCandidate>* candidates);
 
   PlannerConfig config_;
   RobotModel robot_;
@@ -161,6 +179,8 @@ class ExplorationPlanner {
   std::vector<Vector2d> excluded_positions_;
   ViewpointPruner* pruner_ = nullptr;
   std::unique_ptr<class PathCostCache> path_costs_;
+  std::unique_ptr<PostureGridCache> posture_cache_;
+  size_t cycle_postures_ = 0, cycle_posture_evaluations_ = 0;
 };
 
 /// True when POSE_PLANNER_PROFILE is set: cycle time splits and events go to stderr.

@@ -14,12 +14,14 @@
 /// The geometric default keeps the best candidate per sector; a sector retires once one of
 /// its candidates was visited (SectorBook).
 #include <cstdint>
+#include <optional>
 #include <set>
 #include <utility>
 #include <vector>
 
 #include "pose/map/occupancy_map.hpp"
 #include "pose/planning/path_search.hpp"
+#include "pose/planning/posture.hpp"
 #include "pose/planning/traversability.hpp"
 #include "pose/semantic/object_map.hpp"
 
@@ -51,6 +53,12 @@ struct SemanticCandidate {
   int cell = -1;
   double score_px2 = 0.0;    ///< S(v)
   double path_length_m = 0.0;
+  /// The object's box when the candidate was scored (eq. 4 looks into it inflated by δ_b);
+  /// fixed until the candidate set is rescored, so its posture grid can be reused.
+  AlignedBox3d object_box_W;
+  /// Eq. (4) for this candidate (POSE Sec. IV-B (c)): set by the planning cycle for the
+  /// pose-aware methods (ExplorationPlanner::plan), empty otherwise.
+  std::optional<PostureGains> posture;
 };
 
 /// Sector × standoff positions around `centroid_W` (no checks): ordered by sector, then standoff.
