@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "pose/methods/planner_tour.hpp"
 #include "pose/methods/profile.hpp"
 #include "pose/planning/candidate_table.hpp"
+#include "pose/planning/viewpoint_pruner.hpp"
 #include "pose/sim/ground_truth.hpp"
 #include "pose/sim/mission.hpp"
 
@@ -50,6 +52,15 @@ std::vector<uint64_t> allBlocks(const map::OccupancyMap& m) {
   return all;
 }
 
+/// A pruner with no verdicts (the geometric default throughout): with a pruner set, every
+/// candidate gets its posture before the choice, as a VLM session would read them.
+struct NoVerdicts : planning::ViewpointPruner {
+  std::optional<std::vector<int>> keep(const planning::PruningContext&, const semantic::ObjectModel&,
+                                       const std::vector<SemanticCandidate>&) override {
+    return std::nullopt;
+  }
+};
+
 void expectSameGains(const PostureGains& a, const PostureGains& b, const std::string& what) {
   EXPECT_EQ(a.gains, b.gains) << what;
   EXPECT_EQ(a.level_gain, b.level_gain) << what;
@@ -77,6 +88,8 @@ TEST(CandidatePostures, EveryCandidateCarriesEq4AndTheCacheFollowsTheMap) {
   ASSERT_NE(e.result.outputs.objects, nullptr);
   const semantic::ObjectMap& objects = *e.result.outputs.objects;
   planning::ExplorationPlanner planner(plannerConfig("sedem-5dof", e.world, 1), robotModel(e.spot));
+  NoVerdicts pruner;
+  planner.setPruner(&pruner);
   planner.integrate(map, allBlocks(map), {2, 6}, {2, 6}, 0.0);
   const Vector2d robot_W(2.0, 6.0);
 
@@ -111,11 +124,31 @@ TEST(CandidatePostures, EveryCandidateCarriesEq4AndTheCacheFollowsTheMap) {
   expectColdEqual(planner, map);
 }
 
+TEST(CandidatePostures, WithoutAPrunerTheToursViewpointsCarryTheirPostures) {
+  const Explored& e = explored();
+  const map::OccupancyMap& map = *e.result.outputs.map;
+  planning::ExplorationPlanner planner(plannerConfig("sedem-5dof", e.world, 1), robotModel(e.spot));
+  planner.integrate(map, allBlocks(map), {2, 6}, {2, 6}, 0.0);
+  const planning::Plan plan = planner.plan(map, e.result.outputs.objects.get(), Vector2d(2.0, 6.0), 0.0, 1.0);
+  size_t semantic = 0;
+  for (const planning::Viewpoint& v : plan.tour) {
+    if (v.kind != planning::Viewpoint::Kind::kSemantic) continue;
+    ++semantic;
+    ASSERT_TRUE(v.posture.has_value());
+    const planning::PostureQuery q = planner.postureQuery(v.position_W, v.yaw_rad, v.object_box_W);
+    expectSameGains(*v.posture, planning::evaluatePostureGrid(map, {&q, 1}, planner.config().posture)[0], "viewpoint");
+  }
+  EXPECT_GT(semantic, 0u);
+  EXPECT_EQ(plan.stats.posture_candidates, semantic);  // no other candidate was evaluated
+}
+
 TEST(CandidatePostures, TheCandidateTableListsEachCandidatesPostureAndGains) {
   const Explored& e = explored();
   const map::OccupancyMap& map = *e.result.outputs.map;
   const semantic::ObjectMap& objects = *e.result.outputs.objects;
   planning::ExplorationPlanner planner(plannerConfig("sedem-5dof", e.world, 1), robotModel(e.spot));
+  NoVerdicts pruner;
+  planner.setPruner(&pruner);
   planner.integrate(map, allBlocks(map), {2, 6}, {2, 6}, 0.0);
   (void)planner.plan(map, &objects, Vector2d(2.0, 6.0), 0.0, 1.0);
   const std::vector<SemanticCandidate>& cands = planner.lastCandidates();

@@ -161,6 +161,7 @@ std::vector<Viewpoint> ExplorationPlanner::semanticNodes(const map::OccupancyMap
   const DistanceField& field = *robot_field_;
   candidates_.clear();
   std::vector<SemanticCandidate> best;
+  const bool postures = config_.posture_mode != PostureMode::kLevel;
   if (objects != nullptr) {
     const PruningContext ctx{map, grid_, *objects, sectors_, robot_W, t_s};
     if (pruner_ != nullptr) pruner_->beginCycle(ctx);
@@ -170,7 +171,9 @@ std::vector<Viewpoint> ExplorationPlanner::semanticNodes(const map::OccupancyMap
         continue;
       }
       std::vector<SemanticCandidate> c = candidate_cache_.candidates(map, grid_, field, *obj, config_.semantic, t_s);
-      if (config_.posture_mode != PostureMode::kLevel) attachPostures(map, &c);
+      // With a pruner every candidate gets its posture before the choice (the VLM's table
+      // shows them all); without one only the tour's candidates have a consumer (below).
+      if (postures && pruner_ != nullptr) attachPostures(map, &c);
       candidates_.insert(candidates_.end(), c.begin(), c.end());
       const std::optional<std::vector<int>> kept = pruner_ ? pruner_->keep(ctx, *obj, c) : std::nullopt;
       const std::vector<SemanticCandidate> chosen = kept ? keptCandidates(c, *kept, sectors_) : bestPerSector(c, sectors_);
@@ -182,6 +185,7 @@ std::vector<Viewpoint> ExplorationPlanner::semanticNodes(const map::OccupancyMap
   if (static_cast<int>(best.size()) > config_.max_semantic_viewpoints) {
     best.resize(static_cast<size_t>(config_.max_semantic_viewpoints));
   }
+  if (postures && pruner_ == nullptr) attachPostures(map, &best);
   std::vector<Viewpoint> nodes;
   for (const SemanticCandidate& s : best) {
     Viewpoint v;

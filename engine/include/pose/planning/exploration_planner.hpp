@@ -144,7 +144,9 @@ class ExplorationPlanner {
   const TraversabilityGrid& grid() const { return grid_; }
   const PlannerConfig& config() const { return config_; }
   const RobotModel& robot() const { return robot_; }
-  /// Semantic candidates of the last plan() (all surviving, before the per-sector choice).
+  /// Semantic candidates of the last plan() (all surviving, before the per-sector choice);
+  /// for a pose-aware method with a pruner each carries its posture (eq. 4). Without a
+  /// pruner only the tour's semantic viewpoints get one: nothing else would read it.
   const std::vector<SemanticCandidate>& lastCandidates() const { return candidates_; }
 
   /// Eq. (4)'s query for a semantic candidate or viewpoint: the level sensor at the LiDAR

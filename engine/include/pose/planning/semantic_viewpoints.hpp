@@ -57,7 +57,7 @@ struct SemanticCandidate {
   /// fixed until the candidate set is rescored, so its posture grid can be reused.
   AlignedBox3d object_box_W;
   /// Eq. (4) for this candidate (POSE Sec. IV-B (c)): set by the planning cycle for the
-  /// pose-aware methods (ExplorationPlanner::plan), empty otherwise.
+  /// pose-aware methods (ExplorationPlanner::plan; see lastCandidates), empty otherwise.
   std::optional<PostureGains> posture;
 };
 
