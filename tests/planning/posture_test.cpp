@@ -69,6 +69,35 @@ TEST(PostureGrid, SharedRaysGiveTheReferenceCountsOnEverySimdPath) {
   }
 }
 
+// Sensors on every side of a raised box, below its lower face (the box key range lies
+// above the sensor's key in z, beside it in x and y): the SIMD walks keep a voxel's linear
+// index in the box by adds from the sensor's, which lies outside the box, so those indices
+// are negative there; signed arithmetic keeps them exact (an unsigned 32-bit multiply once
+// made them wild and wrote outside the box's masks in a warehouse mission).
+TEST(PostureGrid, SensorsBelowAndBesideARaisedBoxOnEverySimdPath) {
+  const AlignedBox3d shelf_item(Vector3d(4.0, 4.0, 2.0), Vector3d(5.0, 4.6, 2.8));
+  const map::OccupancyMap m = randomMap(7, AlignedBox3d(Vector3d(0.0, 0.0, 0.0), Vector3d(9.0, 9.0, 4.0)), 0.005, 0.6);
+  std::vector<PostureQuery> qs;
+  for (double x : {1.0, 4.5, 8.0})
+    for (double y : {1.0, 4.3, 8.0}) {
+      if (x == 4.5 && y == 4.3) continue;
+      qs.push_back({Vector3d(x, y, 0.7), std::atan2(4.3 - y, 4.5 - x), shelf_item});
+    }
+  PostureGridOptions o;
+  for (raycast::SimdPath p : {raycast::SimdPath::kScalar, raycast::SimdPath::kAvx2, raycast::SimdPath::kAvx512}) {
+    if (!raycast::cpuSupports(p)) continue;
+    const std::string path = raycast::simdPathName(p);
+    setenv("POSE_SIMD", path.c_str(), 1);
+    const std::vector<PostureGains> fast = evaluatePostureGrid(m, qs, o);
+    for (size_t i = 0; i < qs.size(); ++i) {
+      const PostureGains ref = evaluatePostureGridReference(m, qs[i], o);
+      EXPECT_EQ(fast[i].gains, ref.gains) << "candidate " << i << " path " << path;
+      EXPECT_GT(ref.gains[static_cast<size_t>(ref.best)], 0u) << "candidate " << i << " sees the box";
+    }
+  }
+  unsetenv("POSE_SIMD");
+}
+
 TEST(PostureGrid, CloseToAFourTimesDenserRayBundle) {
   const AlignedBox3d object(Vector3d(4.0, -1.0, 0.0), Vector3d(6.0, 1.0, 3.5));
   const map::OccupancyMap m = randomMap(7, AlignedBox3d(Vector3d(0.5, -3, 0), Vector3d(7.5, 3, 5)), 0.002, 0.6);

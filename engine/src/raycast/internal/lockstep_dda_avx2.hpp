@@ -76,12 +76,14 @@ POSE_AVX2 void advanceLanes4(Lanes4* g, __m256i go) {
 }
 
 /// Linear index ((z - lo_z) · ny + (y - lo_y)) · nx + (x - lo_x) of each lane's key.
+/// Signed products (keys below `lo` give the exact negative index, so an index kept by adds
+/// from a key outside the grid is right once inside it).
 POSE_AVX2 __m256i linearIndex4(const Lanes4& g, const int lo[3], int nx, int ny) {
   const __m256i x = _mm256_sub_epi64(g.cur[0], _mm256_set1_epi64x(lo[0]));
   const __m256i y = _mm256_sub_epi64(g.cur[1], _mm256_set1_epi64x(lo[1]));
   const __m256i z = _mm256_sub_epi64(g.cur[2], _mm256_set1_epi64x(lo[2]));
-  const __m256i row = _mm256_add_epi64(_mm256_mul_epu32(z, _mm256_set1_epi64x(ny)), y);
-  return _mm256_add_epi64(_mm256_mul_epu32(row, _mm256_set1_epi64x(nx)), x);
+  const __m256i row = _mm256_add_epi64(_mm256_mul_epi32(z, _mm256_set1_epi64x(ny)), y);
+  return _mm256_add_epi64(_mm256_mul_epi32(row, _mm256_set1_epi64x(nx)), x);
 }
 
 /// The low 32 bits of each 64-bit lane, packed into 4 lanes.

@@ -85,12 +85,14 @@ POSE_AVX512 void advanceLanes8(Lanes8* g, __mmask8 go, __mmask8* moved = nullptr
 }
 
 /// Linear index ((z - lo_z) · ny + (y - lo_y)) · nx + (x - lo_x) of each lane's key.
+/// Signed products (keys below `lo` give the exact negative index, so an index kept by adds
+/// from a key outside the grid is right once inside it).
 POSE_AVX512 __m512i linearIndex8(const Lanes8& g, const int lo[3], int nx, int ny) {
   const __m512i x = _mm512_sub_epi64(g.cur[0], _mm512_set1_epi64(lo[0]));
   const __m512i y = _mm512_sub_epi64(g.cur[1], _mm512_set1_epi64(lo[1]));
   const __m512i z = _mm512_sub_epi64(g.cur[2], _mm512_set1_epi64(lo[2]));
-  const __m512i row = _mm512_add_epi64(_mm512_mul_epu32(z, _mm512_set1_epi64(ny)), y);
-  return _mm512_add_epi64(_mm512_mul_epu32(row, _mm512_set1_epi64(nx)), x);
+  const __m512i row = _mm512_add_epi64(_mm512_mul_epi32(z, _mm512_set1_epi64(ny)), y);
+  return _mm512_add_epi64(_mm512_mul_epi32(row, _mm512_set1_epi64(nx)), x);
 }
 
 }  // namespace

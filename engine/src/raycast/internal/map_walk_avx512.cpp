@@ -55,8 +55,8 @@ POSE_AVX512 __m256i readVoxels(const MapWalkJob& job, const Lanes8& d, __mmask8 
   const __m512i seven = _mm512_set1_epi64(7);
   __m512i b[3];
   for (int a = 0; a < 3; ++a) b[a] = _mm512_sub_epi64(_mm512_srai_epi64(d.cur[a], 3), _mm512_set1_epi64(job.block_lo[a]));
-  const __m512i row = _mm512_add_epi64(_mm512_mul_epu32(b[2], _mm512_set1_epi64(job.block_dims[1])), b[1]);
-  const __m512i block = _mm512_add_epi64(_mm512_mul_epu32(row, _mm512_set1_epi64(job.block_dims[0])), b[0]);
+  const __m512i row = _mm512_add_epi64(_mm512_mul_epi32(b[2], _mm512_set1_epi64(job.block_dims[1])), b[1]);
+  const __m512i block = _mm512_add_epi64(_mm512_mul_epi32(row, _mm512_set1_epi64(job.block_dims[0])), b[0]);
   const __m512i ptr = _mm512_mask_i64gather_epi64(_mm512_setzero_si512(), walking, block, job.blocks, 8);
   const __m512i offset =
       _mm512_or_si512(_mm512_and_si512(d.cur[0], seven), _mm512_or_si512(_mm512_slli_epi64(_mm512_and_si512(d.cur[1], seven), 3),
