@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "pose/core/error.hpp"
@@ -88,6 +89,37 @@ TEST(PostureGrid, ATallObjectIsWorthANoseUpTiltAKnownOneNone) {
   EXPECT_EQ(k.pitch_rad, 0.0);
   EXPECT_EQ(k.roll_rad, 0.0);
   for (size_t v : k.gains) EXPECT_EQ(v, 0u);
+}
+
+TEST(PostureGrid, ABoxBeyondTheReachCostsNoMoreThanTheReach) {
+  // A box of +-10 km around the sensor once sized the kernel's marks by the box (crashed or
+  // threw bad_alloc); only the part within reach is indexed, so it answers what a box just
+  // enclosing the reach does (the same lattice, every ray cut at the range).
+  const map::OccupancyMap m = randomMap(11, AlignedBox3d(Vector3d(-4, -4, 0), Vector3d(4, 4, 3)), 0.01, 0.4);
+  const Vector3d sensor(0.3, -0.2, 0.7);
+  PostureQuery huge{sensor, 0.4, AlignedBox3d(Vector3d::Constant(-1e4), Vector3d::Constant(1e4))};
+  PostureQuery enclosing{sensor, 0.4, AlignedBox3d(Vector3d::Constant(-20), Vector3d::Constant(20))};
+  PostureGridOptions coarse;  // a sparser lattice keeps the all-round reference quick
+  coarse.azimuth_step_rad *= 4;
+  coarse.elevation_step_rad *= 4;
+  const PostureGains a = evaluatePostureGrid(m, {&huge, 1}, coarse)[0];
+  const PostureGains b = evaluatePostureGrid(m, {&enclosing, 1}, coarse)[0];
+  EXPECT_EQ(a.gains, b.gains);
+  EXPECT_GT(a.level_gain, 0u);
+  EXPECT_EQ(evaluatePostureGridReference(m, huge, coarse).gains, a.gains);
+  EXPECT_EQ(postureDirectionsBound(huge, coarse), postureDirectionsBound(enclosing, coarse));
+  // A half field of view of 90 degrees (the band is the whole sphere) is allowed.
+  PostureGridOptions wide = coarse;
+  wide.half_fov_rad = kPi / 2;
+  const PostureGains w = evaluatePostureGrid(m, {&enclosing, 1}, wide)[0];
+  for (size_t v : w.gains) EXPECT_EQ(v, w.gains[0]) << "every posture sees the whole sphere";
+  // A box that is not finite, or a sensor beyond the key range, is refused.
+  PostureQuery infinite = enclosing;
+  infinite.object_box_W.max().x() = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(evaluatePostureGrid(m, {&infinite, 1}, {}), InvalidArgument);
+  PostureQuery far = enclosing;
+  far.sensor_W.x() = 1e7;
+  EXPECT_THROW(evaluatePostureGrid(m, {&far, 1}, {}), InvalidArgument);
 }
 
 TEST(PostureGrid, BadOptionsAreRefused) {

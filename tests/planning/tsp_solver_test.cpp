@@ -196,6 +196,17 @@ TEST(TspSolver, AnytimeWithAZeroDeadline) {
   EXPECT_EQ(r.iterations, 0);  // one local search, no kicks
 }
 
+TEST(TspSolver, StopsWhenAskedBetweenRounds) {
+  std::mt19937_64 rng(19);
+  const CostMatrix c = randomEuclidean(100, rng);
+  int asked = 0;
+  TspOptions o{.time_limit_ms = std::numeric_limits<double>::infinity(), .max_iterations = 1000000};
+  o.should_stop = [&asked] { return ++asked > 5; };  // a caller gone after five rounds
+  const TspResult r = solveTsp(c, TourEnds::closed(0), o);
+  EXPECT_EQ(r.iterations, 5);
+  expectValidOrder(r.order, 100, TourEnds::closed(0));
+}
+
 TEST(TspSolver, TrivialSizes) {
   EXPECT_TRUE(solveTsp(CostMatrix(0, {}), TourEnds::closed(0)).order.empty());
   const TspResult one = solveTsp(CostMatrix(1, {0.0}), TourEnds::openFrom(0));

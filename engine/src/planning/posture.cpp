@@ -18,8 +18,11 @@ void validate(const PostureGridOptions& o) {
   requireArgument(o.elevation_step_rad > 0, "PostureGridOptions", "elevation_step_rad", o.elevation_step_rad,
                   "must be > 0");
   requireArgument(o.range_m > 0, "PostureGridOptions", "range_m", o.range_m, "must be > 0");
-  requireArgument(o.half_fov_rad > 0 && o.half_fov_rad < kPi / 2, "PostureGridOptions", "half_fov_rad",
-                  o.half_fov_rad, "must lie in (0, pi/2)");
+  requireArgument(o.half_fov_rad > 0 && o.half_fov_rad <= kPi / 2, "PostureGridOptions", "half_fov_rad",
+                  o.half_fov_rad, "must lie in (0, pi/2]");
+  requireArgument(std::isfinite(o.box_inflation_m) && o.box_inflation_m >= 0, "PostureGridOptions",
+                  "box_inflation_m", o.box_inflation_m, "must be finite and >= 0");
+  requireArgument(std::isfinite(o.range_m), "PostureGridOptions", "range_m", o.range_m, "must be finite");
 }
 
 /// Parameter range of origin + t·dir inside box, within [0, t_max].
@@ -29,20 +32,37 @@ bool clip(const Vector3d& o, const Vector3d& d, const AlignedBox3d& b, double t_
   return raycast::clipRayToBox(o, d, b, t0, t1);
 }
 
-/// The inflated box as a dense voxel index space.
+/// Most voxels one candidate's box may index (its dense per-voxel marks are 1-2 bytes each).
+constexpr size_t kMaxBoxVoxels = size_t{1} << 31;
+
+/// The inflated box as a dense voxel index space. Only the part within the sensor's reach
+/// is indexed: every voxel a ray visits has its centre within range + one voxel of the
+/// sensor, so the box is cut to that cube (a box much larger than the reach costs no more
+/// memory than the reach itself); rays are still clipped against the whole box, so the
+/// voxels counted are the same.
 struct BoxIndex {
   map::VoxelKey lo, hi;
   int nx = 0, ny = 0, nz = 0;
   AlignedBox3d box_W;
   bool valid = false;
-  BoxIndex(const map::OccupancyMap& map, const AlignedBox3d& box) : box_W(box) {
-    valid = map.keyRangeOfBox(box, &lo, &hi);
+  BoxIndex(const map::OccupancyMap& map, const AlignedBox3d& box, const Vector3d& sensor_W, double range_m)
+      : box_W(box) {
+    if (!box.min().allFinite() || !box.max().allFinite()) {
+      throw InvalidArgument("evaluatePostureGrid: the inflated object box is not finite");
+    }
+    const Vector3d reach = Vector3d::Constant(range_m + map.resolution());
+    const AlignedBox3d within = box.intersection(AlignedBox3d(sensor_W - reach, sensor_W + reach));
+    valid = map.keyRangeOfBox(within, &lo, &hi);
     if (!valid) return;
     nx = hi.x() - lo.x() + 1;
     ny = hi.y() - lo.y() + 1;
     nz = hi.z() - lo.z() + 1;
+    if (size() > kMaxBoxVoxels) {
+      throw InvalidArgument("evaluatePostureGrid: the inflated object box holds " + std::to_string(size()) +
+                            " voxels within the sensor's reach (at most " + std::to_string(kMaxBoxVoxels) + ")");
+    }
   }
-  size_t size() const { return static_cast<size_t>(nx) * ny * nz; }
+  size_t size() const { return static_cast<size_t>(nx) * static_cast<size_t>(ny) * static_cast<size_t>(nz); }
   bool contains(const map::VoxelKey& k) const {
     return (k.array() >= lo.array()).all() && (k.array() <= hi.array()).all();
   }
@@ -63,33 +83,43 @@ double maxTilt(const PostureGridOptions& o) {
   return m;
 }
 
+/// The lattice window towards a box: azimuth steps k_lo..k_hi (from the corners, when the
+/// sensor is outside the box's footprint; all around otherwise) and elevations -j_max..j_max.
+struct LatticeWindow {
+  int k_lo = 0, k_hi = 0, j_max = 0;
+  LatticeWindow(const Vector3d& origin, const AlignedBox3d& box, const PostureGridOptions& o) {
+    const double el_max = std::min(kPi / 2, o.half_fov_rad + maxTilt(o));
+    j_max = static_cast<int>(std::floor(el_max / o.elevation_step_rad + 1e-9));
+    const int n_az = static_cast<int>(std::lround(2.0 * kPi / o.azimuth_step_rad));
+    k_lo = 0;
+    k_hi = n_az - 1;
+    const bool inside_xy = origin.x() >= box.min().x() && origin.x() <= box.max().x() &&
+                           origin.y() >= box.min().y() && origin.y() <= box.max().y();
+    if (!inside_xy) {
+      const Vector3d c = box.center() - origin;
+      const double a0 = std::atan2(c.y(), c.x());
+      double lo = 0.0, hi = 0.0;
+      for (int i = 0; i < 4; ++i) {
+        const double x = (i & 1) ? box.max().x() : box.min().x(), y = (i & 2) ? box.max().y() : box.min().y();
+        const double da = wrapAngle(std::atan2(y - origin.y(), x - origin.x()) - a0);
+        lo = std::min(lo, da);
+        hi = std::max(hi, da);
+      }
+      k_lo = static_cast<int>(std::floor((a0 + lo) / o.azimuth_step_rad)) - 1;
+      k_hi = static_cast<int>(std::ceil((a0 + hi) / o.azimuth_step_rad)) + 1;
+    }
+  }
+  size_t size() const { return static_cast<size_t>(k_hi - k_lo + 1) * static_cast<size_t>(2 * j_max + 1); }
+};
+
 /// Lattice directions (az = k·step, el = j·step) that can reach the box from `origin`.
 std::vector<Vector3d> latticeTowards(const Vector3d& origin, const AlignedBox3d& box, const PostureGridOptions& o) {
-  const double el_max = std::min(kPi / 2, o.half_fov_rad + maxTilt(o));
-  const int j_max = static_cast<int>(std::floor(el_max / o.elevation_step_rad + 1e-9));
-  const int n_az = static_cast<int>(std::lround(2.0 * kPi / o.azimuth_step_rad));
-  // Azimuth window from the corners, when the sensor is outside the box's footprint.
-  int k_lo = 0, k_hi = n_az - 1;
-  const bool inside_xy = origin.x() >= box.min().x() && origin.x() <= box.max().x() &&
-                         origin.y() >= box.min().y() && origin.y() <= box.max().y();
-  if (!inside_xy) {
-    const Vector3d c = box.center() - origin;
-    const double a0 = std::atan2(c.y(), c.x());
-    double lo = 0.0, hi = 0.0;
-    for (int i = 0; i < 4; ++i) {
-      const double x = (i & 1) ? box.max().x() : box.min().x(), y = (i & 2) ? box.max().y() : box.min().y();
-      const double da = wrapAngle(std::atan2(y - origin.y(), x - origin.x()) - a0);
-      lo = std::min(lo, da);
-      hi = std::max(hi, da);
-    }
-    k_lo = static_cast<int>(std::floor((a0 + lo) / o.azimuth_step_rad)) - 1;
-    k_hi = static_cast<int>(std::ceil((a0 + hi) / o.azimuth_step_rad)) + 1;
-  }
+  const LatticeWindow w(origin, box, o);
   std::vector<Vector3d> out;
-  for (int k = k_lo; k <= k_hi; ++k) {
+  for (int k = w.k_lo; k <= w.k_hi; ++k) {
     const double az = k * o.azimuth_step_rad;
     const double ca = std::cos(az), sa = std::sin(az);
-    for (int j = -j_max; j <= j_max; ++j) {
+    for (int j = -w.j_max; j <= w.j_max; ++j) {
       const double el = j * o.elevation_step_rad;
       const Vector3d d(std::cos(el) * ca, std::cos(el) * sa, std::sin(el));
       double t0, t1;
@@ -137,6 +167,14 @@ void finish(PostureGains* g, const PostureGridOptions& o) {
   }
 }
 
+/// The sensor must have a voxel key (and rays from it keys along their range).
+void requireSensorInRange(const map::OccupancyMap& map, const Vector3d& sensor_W) {
+  map::VoxelKey key;
+  if (!sensor_W.allFinite() || !map.tryKeyOf(sensor_W, &key)) {
+    throw InvalidArgument("evaluatePostureGrid: the sensor position is not finite or beyond the map's key range");
+  }
+}
+
 AlignedBox3d inflated(const AlignedBox3d& b, double m) {
   return AlignedBox3d(b.min() - Vector3d::Constant(m), b.max() + Vector3d::Constant(m));
 }
@@ -154,7 +192,8 @@ std::vector<PostureGains> evaluatePostureGrid(const map::OccupancyMap& map, std:
   std::vector<uint16_t> stamp;
   for (const PostureQuery& q : queries) {
     if (q.object_box_W.isEmpty()) throw InvalidArgument("evaluatePostureGrid: empty object box");
-    const BoxIndex box(map, inflated(q.object_box_W, o.box_inflation_m));
+    requireSensorInRange(map, q.sensor_W);
+    const BoxIndex box(map, inflated(q.object_box_W, o.box_inflation_m), q.sensor_W, o.range_m);
     PostureGains g;
     g.gains.assign(o.pitches_rad.size() * o.rolls_rad.size(), 0);
     if (box.valid) {
@@ -192,11 +231,18 @@ std::vector<PostureGains> evaluatePostureGrid(const map::OccupancyMap& map, std:
   return out;
 }
 
+size_t postureDirectionsBound(const PostureQuery& q, const PostureGridOptions& o) {
+  validate(o);
+  return LatticeWindow(q.sensor_W, inflated(q.object_box_W, o.box_inflation_m), o).size();
+}
+
 PostureGains evaluatePostureGridReference(const map::OccupancyMap& map, const PostureQuery& q,
                                           const PostureGridOptions& o) {
   validate(o);
   const double sin_fov = std::sin(o.half_fov_rad);
-  const BoxIndex box(map, inflated(q.object_box_W, o.box_inflation_m));
+  if (q.object_box_W.isEmpty()) throw InvalidArgument("evaluatePostureGrid: empty object box");
+  requireSensorInRange(map, q.sensor_W);
+  const BoxIndex box(map, inflated(q.object_box_W, o.box_inflation_m), q.sensor_W, o.range_m);
   PostureGains g;
   g.gains.assign(o.pitches_rad.size() * o.rolls_rad.size(), 0);
   if (box.valid) {

@@ -51,9 +51,19 @@ struct PostureGains {
 };
 
 /// Evaluates the whole Θ × Φ grid for each query (the EvaluatePostureGrid RPC's kernel).
-/// Throws InvalidArgument for an empty grid, a non-positive step or range, or an empty box.
+/// Memory is bounded by the sensor's reach, not by the box: only the part of the inflated
+/// box within range_m (+ one voxel) of the sensor is indexed. Throws InvalidArgument for an
+/// empty grid, a non-positive step or range, a half FOV outside (0, π/2], an empty or
+/// non-finite box, a sensor beyond the map's key range, or more than 2^31 box voxels within
+/// reach.
 std::vector<PostureGains> evaluatePostureGrid(const map::OccupancyMap& map, std::span<const PostureQuery> queries,
                                               const PostureGridOptions& options);
+
+/// The directions evaluatePostureGrid considers for one query (the lattice window towards
+/// its inflated box, before each is clipped against it): at least the rays it casts, known
+/// before any work (the planning server's work budget). Throws like evaluatePostureGrid
+/// for bad options.
+size_t postureDirectionsBound(const PostureQuery& query, const PostureGridOptions& options);
 
 /// Reference: casts every posture's directions separately (same lattice, same band test),
 /// no sharing. For tests and the speed-up benchmark.

@@ -165,6 +165,7 @@ TspResult solveTsp(const CostMatrix& costs, const TourEnds& ends, const TspOptio
   // best) was measured on the quality report and did not help.
   while (options.max_iterations < 0 || iterations < options.max_iterations) {
     if (has_deadline && elapsedMs() >= options.time_limit_ms) break;
+    if (options.should_stop && options.should_stop()) break;
     search.kick(&rng, window);
     search.localSearch();
     ++iterations;

@@ -23,6 +23,7 @@
 /// Determinism: the result is a pure function of (costs, ends, options) when the run is
 /// ended by max_iterations; a deadline that cuts it makes it depend on machine speed.
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -60,6 +61,9 @@ struct TspOptions {
   int exact_max_nodes = 12;
   /// Candidate neighbours per node for 2-opt / Or-opt.
   int neighbours = 10;
+  /// Asked between perturbation rounds (with the deadline); true stops the search with the
+  /// best tour so far, e.g. when the caller has gone away. Empty: never.
+  std::function<bool()> should_stop = {};
 };
 
 struct TspResult {
