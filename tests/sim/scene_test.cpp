@@ -161,6 +161,17 @@ TEST(SceneFiles, BadScenesNameTheFileAndTheObject) {
   EXPECT_THROW(loadBuiltinScene("atlantis"), InvalidArgument);
 }
 
+TEST(SceneFiles, AValueOfTheWrongKindIsAFormatErrorWithItsLine) {
+  // Fuzz finding (scene_yaml harness): a map where a name is read, or a list where a flag
+  // is, escaped as yaml-cpp's own exception instead of a FormatError.
+  const std::string map_name = "name: {a: 1}\nsize: [10, 10]\nheight: 4\nstarts: [{x: 1, y: 1}]\n";
+  EXPECT_NE(message(map_name).find("bad.yaml:1: bad value"), std::string::npos) << message(map_name);
+  const std::string list_flag = std::string(kHeader) +
+                                "objects:\n  - {name: f, id: 1, class: c, box: [1, 1, 1], target: [1, 2], pose: {x: 5, y: 5}}\n";
+  EXPECT_NE(message(list_flag).find("bad.yaml:"), std::string::npos) << message(list_flag);
+  EXPECT_NE(message(list_flag).find("bad value"), std::string::npos) << message(list_flag);
+}
+
 TEST(SceneFiles, MeshObjectsAreImportedScaledAndPlaced) {
   const std::string obj = tmpDir() + "/unit_box.obj";
   std::ofstream(obj) << "v -0.5 -0.5 0\nv 0.5 -0.5 0\nv 0.5 0.5 0\nv -0.5 0.5 0\n"

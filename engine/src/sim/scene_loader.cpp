@@ -191,13 +191,9 @@ const ObjectSpec* SceneSpec::find(uint32_t instance_id) const {
   return nullptr;
 }
 
-SceneSpec parseScene(const std::string& yaml_text, const std::string& source, const std::string& base_dir) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw FormatError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
+namespace {
+
+SceneSpec parseSceneRoot(const YAML::Node& root, const std::string& source, const std::string& base_dir) {
   const Context ctx(source, "scene");
   allowOnly(root, {"name", "profile", "size", "height", "wall_thickness", "starts", "templates", "objects"}, ctx);
   SceneSpec scene;
@@ -278,6 +274,24 @@ SceneSpec parseScene(const std::string& yaml_text, const std::string& source, co
     }
   }
   return scene;
+}
+
+}  // namespace
+
+SceneSpec parseScene(const std::string& yaml_text, const std::string& source, const std::string& base_dir) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw FormatError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  try {
+    return parseSceneRoot(root, source, base_dir);
+  } catch (const YAML::Exception& e) {
+    // A value of the wrong kind where a read did not check it (a map for a name, a list for
+    // a flag): named with its line, never a yaml-cpp exception.
+    throw FormatError(source + ":" + std::to_string(e.mark.line + 1) + ": bad value: " + e.msg);
+  }
 }
 
 SceneSpec loadSceneFile(const std::string& path) {
