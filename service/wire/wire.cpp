@@ -1,6 +1,8 @@
 #include "wire/wire.hpp"
 
+#include <algorithm>
 #include <bit>
+#include <cstdio>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -23,6 +25,42 @@ void requireFinite(double v, const std::string& field) {
   if (!finite(v)) throw InvalidArgument(field + " is not finite (" + std::to_string(v) + ")");
 }
 
+uint32_t be16(const std::string& d, size_t at) {
+  return (static_cast<uint32_t>(static_cast<uint8_t>(d[at])) << 8) | static_cast<uint32_t>(static_cast<uint8_t>(d[at + 1]));
+}
+uint32_t be32(const std::string& d, size_t at) { return (be16(d, at) << 16) | be16(d, at + 2); }
+
+/// The frame header (SOFn) of a JPEG: its height and width, from the markers before the
+/// first scan; false when there is none.
+bool jpegSize(const std::string& d, uint32_t* width, uint32_t* height) {
+  if (d.size() < 4 || static_cast<uint8_t>(d[0]) != 0xFF || static_cast<uint8_t>(d[1]) != 0xD8) return false;
+  size_t at = 2;
+  while (at + 4 <= d.size()) {
+    if (static_cast<uint8_t>(d[at]) != 0xFF) return false;
+    const auto marker = static_cast<uint8_t>(d[at + 1]);
+    if (marker == 0xFF) {  // fill byte
+      ++at;
+      continue;
+    }
+    if (marker == 0xD8 || (marker >= 0xD0 && marker <= 0xD7) || marker == 0x01) {  // no length
+      at += 2;
+      continue;
+    }
+    if (marker == 0xDA || marker == 0xD9) return false;  // scan or end before any frame header
+    const uint32_t length = be16(d, at + 2);
+    if (length < 2) return false;
+    const bool sof = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+    if (sof) {
+      if (length < 7 || at + 9 > d.size()) return false;
+      *height = be16(d, at + 5);
+      *width = be16(d, at + 7);
+      return true;
+    }
+    at += 2 + length;
+  }
+  return false;
+}
+
 size_t typeBytes(v1::PointField::Type t) {
   switch (t) {
     case v1::PointField::INT8:
@@ -38,6 +76,24 @@ size_t typeBytes(v1::PointField::Type t) {
 }
 
 }  // namespace
+
+std::string echo(std::string_view text, size_t max_bytes) {
+  std::string out = "'";
+  const size_t n = std::min(text.size(), max_bytes);
+  for (size_t i = 0; i < n; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7F) {
+      out += static_cast<char>(c);
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof(hex), "\\x%02X", c);
+      out += hex;
+    }
+  }
+  out += n < text.size() ? "...'" : "'";
+  if (n < text.size()) out += " (" + std::to_string(text.size()) + " bytes)";
+  return out;
+}
 
 v1::Vector3 toWire(const Vector3d& v) {
   v1::Vector3 out;
@@ -132,13 +188,13 @@ void encodePoints(std::span<const Vector3f> points_W, const Vector3d& origin_W, 
   out->set_points_in_sensor_frame(false);
 }
 
-std::vector<Vector3f> decodePoints(const v1::PointCloud& c, const std::string& field) {
+std::vector<Vector3f> decodePoints(const v1::PointCloud& c, const std::string& field, uint64_t max_points) {
   const v1::PointField* xyz[3] = {nullptr, nullptr, nullptr};
   const char* names[] = {"x", "y", "z"};
   for (int i = 0; i < c.fields_size(); ++i) {
     const v1::PointField& f = c.fields(i);
     const size_t bytes = typeBytes(f.type()) * std::max<uint32_t>(1, f.count());
-    const std::string where = field + ".fields[" + std::to_string(i) + "] ('" + f.name() + "')";
+    const std::string where = field + ".fields[" + std::to_string(i) + "] (" + echo(f.name()) + ")";
     if (bytes == 0) throw InvalidArgument(where + " has no valid type");
     if (f.offset() + bytes > c.point_step()) {
       throw InvalidArgument(where + " ends at byte " + std::to_string(f.offset() + bytes) + ", beyond point_step " +
@@ -160,6 +216,10 @@ std::vector<Vector3f> decodePoints(const v1::PointCloud& c, const std::string& f
   if (c.point_step() == 0 || n > c.data().size() / c.point_step() || n * c.point_step() != c.data().size()) {
     throw InvalidArgument(field + ".data has " + std::to_string(c.data().size()) + " bytes; point_count " +
                           std::to_string(n) + " x point_step " + std::to_string(c.point_step()) + " expected");
+  }
+  if (n > max_points) {
+    throw InvalidArgument(field + ".point_count " + std::to_string(n) + " exceeds the limit max-frame-points = " +
+                          std::to_string(max_points));
   }
   if (c.instance_labels_size() != 0 && static_cast<uint64_t>(c.instance_labels_size()) != n) {
     throw InvalidArgument(field + ".instance_labels has " + std::to_string(c.instance_labels_size()) +
@@ -189,6 +249,9 @@ std::vector<Vector3f> decodePoints(const v1::PointCloud& c, const std::string& f
     } else {
       out[i] = Vector3f(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]));
     }
+    if (!out[i].allFinite()) {  // a FLOAT64 value (or its transform) beyond float's range
+      throw InvalidArgument(field + ": point " + std::to_string(i) + " lies beyond float range in the world frame");
+    }
   }
   return out;
 }
@@ -202,7 +265,28 @@ void encodePng(const cv::Mat& image, v1::Image* out) {
   out->set_height(static_cast<uint32_t>(image.rows));
 }
 
-cv::Mat decodeImage(const v1::Image& image, int cv_type, const std::string& field) {
+void imageHeaderSize(const v1::Image& image, const std::string& field, uint32_t* width, uint32_t* height) {
+  const std::string& d = image.data();
+  if (image.encoding() == v1::Image::PNG) {
+    // Signature, then the IHDR chunk (length 13) holding width and height.
+    static const char kSignature[] = "\x89PNG\r\n\x1a\n";
+    if (d.size() < 24 || d.compare(0, 8, kSignature, 8) != 0 || d.compare(12, 4, "IHDR") != 0) {
+      throw InvalidArgument(field + ".data is not a PNG (no PNG signature and IHDR header)");
+    }
+    *width = be32(d, 16);
+    *height = be32(d, 20);
+    return;
+  }
+  if (image.encoding() == v1::Image::JPEG) {
+    if (!jpegSize(d, width, height)) {
+      throw InvalidArgument(field + ".data is not a JPEG (no SOI marker and frame header before the scan)");
+    }
+    return;
+  }
+  throw InvalidArgument(field + ".encoding must be PNG or JPEG");
+}
+
+cv::Mat decodeImage(const v1::Image& image, int cv_type, const std::string& field, uint64_t max_pixels) {
   if (image.encoding() != v1::Image::PNG && image.encoding() != v1::Image::JPEG) {
     throw InvalidArgument(field + ".encoding must be PNG or JPEG");
   }
@@ -211,20 +295,21 @@ cv::Mat decodeImage(const v1::Image& image, int cv_type, const std::string& fiel
     throw InvalidArgument(field + ": width and height must be in [1, " + std::to_string(kMaxImageSide) + "] (got " +
                           std::to_string(image.width()) + " x " + std::to_string(image.height()) + ")");
   }
-  // A PNG states its size in the IHDR chunk: check it before decoding, so that a small
-  // message cannot make the server inflate a huge image.
-  const std::string& d = image.data();
-  if (image.encoding() == v1::Image::PNG && d.size() >= 24 && d.compare(12, 4, "IHDR") == 0) {
-    auto be32 = [&](size_t at) {
-      return (static_cast<uint32_t>(static_cast<uint8_t>(d[at])) << 24) |
-             (static_cast<uint32_t>(static_cast<uint8_t>(d[at + 1])) << 16) |
-             (static_cast<uint32_t>(static_cast<uint8_t>(d[at + 2])) << 8) | static_cast<uint32_t>(static_cast<uint8_t>(d[at + 3]));
-    };
-    if (be32(16) != image.width() || be32(20) != image.height()) {
-      throw InvalidArgument(field + ": the PNG is " + std::to_string(be32(16)) + " x " + std::to_string(be32(20)) +
-                            ", not the declared " + std::to_string(image.width()) + " x " +
-                            std::to_string(image.height()));
-    }
+  const uint64_t pixels = uint64_t{image.width()} * image.height();
+  if (pixels > max_pixels) {
+    throw InvalidArgument(field + ": " + std::to_string(image.width()) + " x " + std::to_string(image.height()) +
+                          " = " + std::to_string(pixels) + " pixels exceeds the limit max-image-pixels = " +
+                          std::to_string(max_pixels));
+  }
+  // The encoded header states the size: check it before decoding, so that a small message
+  // cannot make the server inflate a huge image (and data of another format that OpenCV
+  // would also decode is refused).
+  uint32_t w = 0, h = 0;
+  imageHeaderSize(image, field, &w, &h);
+  if (w != image.width() || h != image.height()) {
+    throw InvalidArgument(field + ": the " + std::string(image.encoding() == v1::Image::PNG ? "PNG" : "JPEG") +
+                          " is " + std::to_string(w) + " x " + std::to_string(h) + ", not the declared " +
+                          std::to_string(image.width()) + " x " + std::to_string(image.height()));
   }
   const cv::Mat raw(1, static_cast<int>(image.data().size()), CV_8UC1, const_cast<char*>(image.data().data()));
   const int flags = cv_type == CV_16UC1 ? cv::IMREAD_UNCHANGED : cv::IMREAD_COLOR;
@@ -293,8 +378,8 @@ void encodeMasks(const cv::Mat& instance, const std::vector<robot::MaskInfo>& ma
 }
 
 cv::Mat decodeMasks(const v1::InstanceMask& mask, const std::vector<std::string>& class_names,
-                    std::vector<robot::MaskInfo>* masks, const std::string& field) {
-  const cv::Mat ids = decodeImage(mask.ids(), CV_16UC1, field + ".ids");
+                    std::vector<robot::MaskInfo>* masks, const std::string& field, uint64_t max_pixels) {
+  const cv::Mat ids = decodeImage(mask.ids(), CV_16UC1, field + ".ids", max_pixels);
   cv::Mat instance;
   ids.convertTo(instance, CV_32SC1);
   masks->clear();
@@ -358,18 +443,25 @@ DecodedFrame decodeFrame(const v1::SensorFrame& f, const FrameFormat& format) {
     throw InvalidArgument("mission_time_s must be finite and >= 0");
   }
   d.t_s = f.mission_time_s();
-  if (f.has_body_pose()) (void)fromWire(f.body_pose(), "body_pose");  // validated, not needed to map
+  auto bounded = [&](const Vector3d& p, const std::string& what) {
+    if (p.cwiseAbs().maxCoeff() > format.max_coordinate_m) {
+      throw InvalidArgument(what + " lies beyond +-" + std::to_string(format.max_coordinate_m) +
+                            " m (the limit max-coordinate-m)");
+    }
+  };
+  if (f.has_body_pose()) bounded(fromWire(f.body_pose(), "body_pose").translation(), "body_pose.position");
   if (f.has_cloud()) {
     d.has_cloud = true;
-    d.points_W = decodePoints(f.cloud(), "cloud");
     if (!f.cloud().has_sensor_pose()) throw InvalidArgument("cloud.sensor_pose is not set (the rays' origin)");
     d.origin_W = fromWire(f.cloud().sensor_pose(), "cloud.sensor_pose").translation();
+    bounded(d.origin_W, "cloud.sensor_pose.position");
+    d.points_W = decodePoints(f.cloud(), "cloud", format.max_points);
   }
   if (f.images_size() > 0) {
     const v1::Image& im = f.images(0);
     if (!im.camera_model().empty() && im.camera_model() != "equirectangular") {
-      throw InvalidArgument("images[0].camera_model '" + im.camera_model() +
-                            "' is not supported by this server (equirectangular)");
+      throw InvalidArgument("images[0].camera_model " + echo(im.camera_model()) +
+                            " is not supported by this server (equirectangular)");
     }
     if (static_cast<int>(im.width()) != format.panorama_width ||
         static_cast<int>(im.height()) != format.panorama_height) {  // before decoding anything
@@ -377,15 +469,16 @@ DecodedFrame decodeFrame(const v1::SensorFrame& f, const FrameFormat& format) {
                             std::to_string(im.height()) + "; this session's panoramas are " +
                             std::to_string(format.panorama_width) + " x " + std::to_string(format.panorama_height));
     }
-    d.rgb = decodeImage(im, CV_8UC3, "images[0]");
     d.T_W_C = cameraPose(im, "images[0]");
+    bounded(Vector3d(d.T_W_C.translation()), "images[0] camera position");
+    d.rgb = decodeImage(im, CV_8UC3, "images[0]", format.max_image_pixels);
     d.has_image = true;
   }
   for (int i = 0; i < f.masks_size(); ++i) {
     const v1::InstanceMask& m = f.masks(i);
     if (m.image_index() != 0) continue;  // only the first image is mapped
     if (!d.has_image) throw InvalidArgument("masks[" + std::to_string(i) + "] segments an image the frame lacks");
-    d.instance = decodeMasks(m, format.class_names, &d.masks, "masks[" + std::to_string(i) + "]");
+    d.instance = decodeMasks(m, format.class_names, &d.masks, "masks[" + std::to_string(i) + "]", format.max_image_pixels);
     if (d.instance.cols != d.rgb.cols || d.instance.rows != d.rgb.rows) {
       throw InvalidArgument("masks[" + std::to_string(i) + "].ids is not the size of images[0]");
     }

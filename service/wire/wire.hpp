@@ -3,8 +3,10 @@
 /// server (decoding, with validation) and the clients (encoding). Every decoder throws
 /// InvalidArgument naming the message field that is wrong, so the server can answer
 /// INVALID_ARGUMENT with a readable reason.
+#include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -16,6 +18,11 @@
 #include "pose/v1/pose.pb.h"
 
 namespace pose::wire {
+
+/// Client text quoted for an error message or a log line: at most `max_bytes` of it, bytes
+/// outside printable ASCII as \xNN, and the full length when it was cut ("'abc...' (1048576
+/// bytes)"), so that a hostile name cannot flood a reply or a log.
+std::string echo(std::string_view text, size_t max_bytes = 64);
 
 // --- geometry ---------------------------------------------------------------------------
 v1::Vector3 toWire(const Vector3d& v);
@@ -39,16 +46,24 @@ void encodePoints(std::span<const Vector3f> points_W, const Vector3d& origin_W, 
 /// Unpacks x, y, z (FLOAT32 or FLOAT64 fields, any record layout) into the world frame
 /// (applying sensor_pose when points_in_sensor_frame). Throws for missing or overlapping
 /// fields, a record step too small for them, data whose size is not point_count ×
-/// point_step, labels not parallel to the points, or non-finite coordinates.
-std::vector<Vector3f> decodePoints(const v1::PointCloud& cloud, const std::string& field);
+/// point_step, more than `max_points` points, labels not parallel to the points, or
+/// non-finite coordinates.
+std::vector<Vector3f> decodePoints(const v1::PointCloud& cloud, const std::string& field,
+                                   uint64_t max_points = UINT64_MAX);
 
 // --- images -----------------------------------------------------------------------------
 /// PNG-encodes `image` (8-bit 1/3 channels or 16-bit 1 channel) into `out`.
 void encodePng(const cv::Mat& image, v1::Image* out);
-/// Decodes a PNG or JPEG; checks width/height against the declared ones (for a PNG before
-/// decoding, from its header; each side at most 16384) and that the result has `cv_type`
-/// (CV_8UC3 colour or CV_16UC1 ids). Throws naming `field`.
-cv::Mat decodeImage(const v1::Image& image, int cv_type, const std::string& field);
+/// Decodes a PNG or JPEG. Before anything is decoded: the data must start as the declared
+/// encoding does (PNG signature and IHDR; JPEG SOI and a frame header before the scan),
+/// the size in that header must be the declared width x height (each side at most 16384)
+/// and width x height at most `max_pixels` (a 400 kB PNG can inflate to 400 MB). After:
+/// the result must have `cv_type` (CV_8UC3 colour or CV_16UC1 ids). Throws naming `field`.
+cv::Mat decodeImage(const v1::Image& image, int cv_type, const std::string& field,
+                    uint64_t max_pixels = uint64_t{16384} * 16384);
+/// The width and height an encoded PNG or JPEG states in its header (nothing decoded);
+/// throws InvalidArgument naming `field` when the data is not of that encoding.
+void imageHeaderSize(const v1::Image& image, const std::string& field, uint32_t* width, uint32_t* height);
 /// Sets both camera_pose and the exact transform_w_c.
 void setCameraPose(const Isometry3d& T_W_C, v1::Image* out);
 /// transform_w_c when set (12 values, rotation orthonormal to 1e-6), else camera_pose.
@@ -60,9 +75,11 @@ void encodeMasks(const cv::Mat& instance, const std::vector<robot::MaskInfo>& ma
                  const std::vector<std::string>& class_names, v1::InstanceMask* out);
 /// The instance image as CV_32SC1 and the masks with class ids looked up in `class_names`
 /// (an unknown name gets class id class_names.size(), which fusion counts as unknown).
-/// Throws for a bad PNG, a score outside [0, 1], a mask id outside [1, 65535] or repeated.
+/// Throws for a bad PNG (decodeImage, with `max_pixels`), a score outside [0, 1], a mask id
+/// outside [1, 65535] or repeated.
 cv::Mat decodeMasks(const v1::InstanceMask& mask, const std::vector<std::string>& class_names,
-                    std::vector<robot::MaskInfo>* masks, const std::string& field);
+                    std::vector<robot::MaskInfo>* masks, const std::string& field,
+                    uint64_t max_pixels = uint64_t{16384} * 16384);
 
 // --- rays -------------------------------------------------------------------------------
 struct Ray {
@@ -80,6 +97,9 @@ std::string encodeRays(std::span<const Ray> rays);
 struct FrameFormat {
   int panorama_width = 1024, panorama_height = 512;  ///< equirectangular images
   std::vector<std::string> class_names;              ///< the detector's classes (masks name them)
+  uint64_t max_points = 2000000;                     ///< points in one cloud
+  uint64_t max_image_pixels = uint64_t{4096} * 2048; ///< decoded pixels of one image or mask
+  double max_coordinate_m = 100000.0;                ///< |sensor and body positions| (world frame)
 };
 
 /// A sensor frame decoded and validated, ready to map.
@@ -98,7 +118,8 @@ struct DecodedFrame {
 
 /// Decodes a frame: mission time, body pose (validated), the cloud and its sensor pose, the
 /// first image (its declared size checked against `format` before decoding) and its
-/// masks. Throws InvalidArgument naming the field; a frame with neither cloud nor image is
+/// masks, within `format`'s limits (points, pixels, positions). Throws InvalidArgument
+/// naming the field and, for a limit, its value; a frame with neither cloud nor image is
 /// refused.
 DecodedFrame decodeFrame(const v1::SensorFrame& frame, const FrameFormat& format);
 

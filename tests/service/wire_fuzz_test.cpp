@@ -2,6 +2,7 @@
 // with InvalidArgument (what the server turns into INVALID_ARGUMENT / a rejected frame).
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <random>
 
 #include "pose/core/error.hpp"
@@ -78,6 +79,43 @@ TEST(WireFuzz, MutatedFramesDecodeOrAreRefusedBySession) {
   EXPECT_GE(s.frames_accepted(), 1u);
   // The server is still there.
   EXPECT_GT(c.exportMap(false, false, false).occupied_voxels(), 0u);
+}
+
+TEST(WireFuzz, AFloat64CoordinateBeyondFloatRangeIsRefused) {
+  // Fuzz finding (wire_frame harness, fuzz/corpus/wire_frame/float64_x_in_float32_records):
+  // a FLOAT64 x of 1e300 became an infinite float point that went on into the mapper.
+  v1::PointCloud c;
+  const char* names[] = {"x", "y", "z"};
+  const v1::PointField::Type types[] = {v1::PointField::FLOAT64, v1::PointField::FLOAT32, v1::PointField::FLOAT32};
+  const uint32_t offsets[] = {0, 8, 12};
+  for (int k = 0; k < 3; ++k) {
+    v1::PointField* f = c.add_fields();
+    f->set_name(names[k]);
+    f->set_offset(offsets[k]);
+    f->set_type(types[k]);
+    f->set_count(1);
+  }
+  c.set_point_step(16);
+  c.set_point_count(2);
+  std::string data(32, '\0');
+  const double xs[] = {1.5, 1e300};
+  const float yz[] = {2.0f, 3.0f};
+  for (int i = 0; i < 2; ++i) {
+    std::memcpy(data.data() + 16 * i, &xs[i], 8);
+    std::memcpy(data.data() + 16 * i + 8, yz, 8);
+  }
+  c.set_data(data);
+  try {
+    (void)wire::decodePoints(c, "cloud");
+    ADD_FAILURE() << "a point at x = 1e300 was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("cloud: point 1 lies beyond float range"), std::string::npos) << e.what();
+  }
+  c.set_point_count(1);  // the first point alone is fine
+  c.set_data(data.substr(0, 16));
+  const std::vector<Vector3f> p = wire::decodePoints(c, "cloud");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0], Vector3f(1.5f, 2.0f, 3.0f));
 }
 
 }  // namespace
