@@ -6,13 +6,15 @@ target_link_libraries(pose_wire PUBLIC pose::proto pose::robot opencv_core
                       PRIVATE opencv_imgcodecs $<BUILD_INTERFACE:pose_warnings>)
 
 # pose_server: the planning server (`pose serve`): gRPC callback services over engine sessions.
-add_library(pose_server STATIC server/planning_session.cpp server/session_settings.cpp server/frame_waiters.cpp
+add_library(pose_server STATIC server/limits.cpp server/request_validation.cpp server/query_kernels.cpp
+            server/frame_log.cpp server/robot_store.cpp server/worker_pool.cpp
+            server/planning_session.cpp server/session_settings.cpp server/frame_waiters.cpp
             server/server_state.cpp
             server/session_services.cpp server/query_services.cpp server/planning_server.cpp)
 target_include_directories(pose_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pose_server
   PUBLIC pose_wire pose::methods pose::mapping gRPC::grpc++ nlohmann_json::nlohmann_json
-  PRIVATE gRPC::grpc++_reflection pose_warnings)
+  PRIVATE gRPC::grpc++_reflection ZLIB::ZLIB pose_warnings)
 
 # The `pose` command line: local verbs, the server (`pose serve`) and the robot (`pose robot`).
 add_executable(pose cli/main.cpp cli/demo_command.cpp cli/tsp_command.cpp cli/bench_local.cpp

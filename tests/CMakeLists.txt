@@ -53,7 +53,7 @@ target_compile_definitions(pose_eval_test PRIVATE POSE_BINARY="$<TARGET_FILE:pos
 # The planning service: every RPC on loopback, missions through the server, restart.
 pose_add_test(pose_service_test
   SOURCES service/service_rpc_test.cpp service/service_mission_test.cpp service/wire_fuzz_test.cpp
-          service/arrival_test.cpp
+          service/arrival_test.cpp service/robustness_test.cpp service/crash_safety_test.cpp
   DEPS pose_server pose_sim_client nlohmann_json::nlohmann_json)
 add_dependencies(pose_service_test pose)
 target_compile_definitions(pose_service_test PRIVATE POSE_BINARY="$<TARGET_FILE:pose>"

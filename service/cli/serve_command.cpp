@@ -23,6 +23,11 @@ struct ServeArgs {
   int max_message_mb = 64;
   double frame_wait_s = 30.0;
   double grace_s = 5.0;
+  std::string wal_sync = "interval";
+  double wal_sync_ms = 1000.0;
+  double snapshot_interval_s = 30.0;
+  double wal_max_mb = 256.0;
+  service::ServiceLimits limits;
 };
 
 int runServe(const ServeArgs& a) {
@@ -42,6 +47,11 @@ int runServe(const ServeArgs& a) {
   o.state_dir = a.state_dir;
   o.max_message_bytes = a.max_message_mb << 20;
   o.frame_wait_s = a.frame_wait_s;
+  o.wal_sync = service::walSyncFromName(a.wal_sync);
+  o.wal_sync_ms = a.wal_sync_ms;
+  o.snapshot_interval_s = a.snapshot_interval_s;
+  o.wal_max_bytes = static_cast<uint64_t>(a.wal_max_mb * (1 << 20));
+  o.limits = a.limits;
   service::PlanningServer server(o);
   server.start();
   if (!a.port_file.empty()) {  // written whole, then renamed: a reader never sees half a number
@@ -72,7 +82,58 @@ CommandRunner addServeCommand(CLI::App& app) {
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--frame-wait", a->frame_wait_s, "seconds NextCommand waits for the frames it names")
       ->capture_default_str();
-  cmd->add_option("--grace", a->grace_s, "seconds running calls get to finish at shutdown")->capture_default_str();
+  cmd->add_option("--grace", a->grace_s, "seconds running unary calls get to finish at shutdown")
+      ->capture_default_str();
+  // Crash safety (docs/usage.md: the frame log and snapshots).
+  cmd->add_option("--wal-sync", a->wal_sync, "when the frame log reaches the disk: always, batch, interval, none")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"always", "batch", "interval", "none"}));
+  cmd->add_option("--wal-sync-ms", a->wal_sync_ms, "interval of --wal-sync interval (ms)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 600000.0));
+  cmd->add_option("--snapshot-every", a->snapshot_interval_s, "seconds between a session's snapshots (log truncated)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 86400.0));
+  cmd->add_option("--wal-max-mb", a->wal_max_mb, "snapshot early once a session's log segment passes this (MiB)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e6));
+  // Limits (docs/usage.md: what one request or client may cost).
+  service::ServiceLimits& l = a->limits;
+  cmd->add_option("--max-sessions", l.max_sessions, "open sessions")->capture_default_str()->check(CLI::Range(1, 100000));
+  cmd->add_option("--max-session-area-m2", l.max_session_area_m2, "footprint of a session's exploration bounds")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-session-height-m", l.max_session_height_m, "height of a session's exploration bounds")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-coordinate-m", l.max_coordinate_m, "|world coordinate| in any request")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e6));
+  cmd->add_option("--max-streams-per-token", l.max_streams_per_token, "StreamFrames + WatchTour calls open per token")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--max-image-pixels", l.max_image_pixels, "decoded pixels of one image or mask")
+      ->capture_default_str()
+      ->check(CLI::Range(uint64_t{1}, uint64_t{16384} * 16384));
+  cmd->add_option("--max-frame-points", l.max_frame_points, "points in one frame")
+      ->capture_default_str()
+      ->check(CLI::Range(uint64_t{1}, uint64_t{1} << 40));
+  cmd->add_option("--max-ray-steps", l.max_ray_steps, "CastRays: rays x ceil(range / resolution) per call")
+      ->capture_default_str();
+  cmd->add_option("--max-posture-work", l.max_posture_work,
+                  "EvaluatePostureGrid: candidates x postures x ceil(range / resolution) per call")
+      ->capture_default_str();
+  cmd->add_option("--max-posture-box-voxels", l.max_posture_box_voxels,
+                  "EvaluatePostureGrid: voxels of a candidate's box within the sensor's reach")
+      ->capture_default_str()
+      ->check(CLI::Range(uint64_t{1}, uint64_t{1} << 31));
+  cmd->add_option("--max-tsp-nodes", l.max_tsp_nodes, "SolveTsp: nodes")->capture_default_str()->check(CLI::Range(1u, 20000u));
+  cmd->add_option("--max-tsp-iterations", l.max_tsp_iterations, "SolveTsp: perturbation rounds a request may ask for")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
+  cmd->add_option("--max-tsp-ms", l.max_tsp_time_ms, "SolveTsp: wall-clock time of one search (ms)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 3.6e6));
   return [a] { return runServe(*a); };
 }
 

@@ -8,6 +8,9 @@
 #include <memory>
 #include <string>
 
+#include "server/frame_log.hpp"
+#include "server/limits.hpp"
+
 namespace pose::service {
 
 struct ServerOptions {
@@ -18,9 +21,21 @@ struct ServerOptions {
   std::string token;
   /// PEM files; both set: TLS only (plaintext clients cannot connect).
   std::string tls_cert_path, tls_key_path;
-  /// Session snapshots: <state_dir>/robots/<robot_name>/{map.posemap, session.json};
-  /// VLM calls: <state_dir>/robots/<robot_name>/vlm/. Empty: nothing is saved.
+  /// Each robot's saved state (robot_store.hpp): <state_dir>/robots/<robot_name>/ holds its
+  /// latest snapshot and the frame log since; VLM calls go to .../vlm/. Empty: nothing is
+  /// saved (no snapshots, no frame log).
   std::filesystem::path state_dir;
+  /// When the frame log reaches the disk (frame_log.hpp), and the interval for kInterval.
+  WalSync wal_sync = WalSync::kInterval;
+  double wal_sync_ms = 1000.0;
+  /// A session with new frames is snapshotted (and its log truncated) this often, or as
+  /// soon as its log segment passes wal_max_bytes.
+  double snapshot_interval_s = 30.0;
+  uint64_t wal_max_bytes = uint64_t{256} << 20;
+  /// What one request or client may cost (limits.hpp).
+  ServiceLimits limits;
+  /// Threads for the calls that may run long (queries, OpenSession, ExportMap).
+  int worker_threads = 8;
   /// Largest message the server accepts or sends. gRPC's default of 4 MiB is too small for
   /// a dense scan with its panorama (an OS-1-64 frame at 2048 columns with a 2048 x 1024 PNG
   /// pair is about 8 MiB), so 64 MiB; larger is RESOURCE_EXHAUSTED.
@@ -44,8 +59,9 @@ class PlanningServer {
   void start();
   /// The bound port (after start).
   int port() const;
-  /// Stops accepting calls, gives running ones `grace_s` to finish, then saves each open
-  /// session's snapshot (with a state_dir). Idempotent.
+  /// Stops accepting calls, ends the open streams and waiting NextCommand calls at once
+  /// (UNAVAILABLE / CANCELLED), syncs every frame log, gives running unary calls `grace_s`
+  /// to finish, then snapshots each open session (with a state_dir). Idempotent.
   void shutdown(double grace_s = 2.0);
 
  private:

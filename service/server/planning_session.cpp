@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
@@ -40,7 +41,9 @@ v1::Viewpoint toWire(const planning::Viewpoint& v) {
 PlanningSession::PlanningSession(std::string id, SessionSettings settings)
     : id_(std::move(id)),
       settings_(std::move(settings)),
-      frame_format_{settings_.panorama_width, settings_.panorama_height, settings_.brief.class_names},
+      frame_format_{settings_.panorama_width,          settings_.panorama_height,
+                    settings_.brief.class_names,       settings_.limits.max_frame_points,
+                    settings_.limits.max_image_pixels, settings_.limits.max_coordinate_m},
       opened_unix_ms_(unixMs()),
       mapper_(settings_.mapperOptions()) {
   methods::RunSettings run;
@@ -65,24 +68,56 @@ v1::Session PlanningSession::describe() const {
   return s;
 }
 
-size_t PlanningSession::mapFrame(const wire::DecodedFrame& d) {
+std::vector<FrameWaiters::Ready> PlanningSession::mapFrameLocked(const wire::DecodedFrame& d) {
+  // The mission loop's order: insert the scan, then fuse the panorama taken with it.
+  if (d.has_cloud) mapper_.insertScan(d.origin_W, d.points_W);
+  if (d.has_image) {
+    last_frame_.rgb = d.rgb;
+    last_frame_.instance = d.instance;
+    last_frame_.T_W_C = d.T_W_C;
+    have_frame_ = true;
+    if (d.has_masks && mapper_.semantic()) mapper_.fuseFrame(d.points_W, d.rgb, d.instance, d.T_W_C, d.masks, d.t_s);
+  }
+  ++frames_;
+  return waiters_.reached(frames_);
+}
+
+size_t PlanningSession::mapFrame(const wire::DecodedFrame& d, std::string_view frame_bytes) {
   std::vector<FrameWaiters::Ready> ready;
   {
     std::lock_guard lock(mu_);
-    // The mission loop's order: insert the scan, then fuse the panorama taken with it.
-    if (d.has_cloud) mapper_.insertScan(d.origin_W, d.points_W);
-    if (d.has_image) {
-      last_frame_.rgb = d.rgb;
-      last_frame_.instance = d.instance;
-      last_frame_.T_W_C = d.T_W_C;
-      have_frame_ = true;
-      if (d.has_masks && mapper_.semantic()) mapper_.fuseFrame(d.points_W, d.rgb, d.instance, d.T_W_C, d.masks, d.t_s);
+    ready = mapFrameLocked(d);
+    if (log_) {
+      // Logged once mapped: the log holds exactly the frames the map has taken in. A log
+      // that cannot be written is dropped (the session goes on; the periodic snapshots
+      // still save it) rather than refusing frames the map already has.
+      try {
+        log_->append(frames_, frame_bytes);
+        if (log_sync_ == WalSync::kAlways) log_->sync();
+      } catch (const std::exception&) {
+        log_.reset();
+        throw;
+      }
     }
-    ++frames_;
-    ready = waiters_.reached(frames_);
   }
   for (auto& f : ready) f(true);
   return d.points_W.size();
+}
+
+void PlanningSession::attachLog(std::unique_ptr<FrameLogWriter> log, WalSync sync) {
+  std::lock_guard lock(mu_);
+  log_ = std::move(log);
+  log_sync_ = sync;
+}
+
+void PlanningSession::syncLog() {
+  std::lock_guard lock(mu_);
+  if (log_) log_->sync();
+}
+
+uint64_t PlanningSession::logBytes() const {
+  std::lock_guard lock(mu_);
+  return log_ ? log_->bytes() : 0;
 }
 
 uint64_t PlanningSession::framesMapped() const {
@@ -120,23 +155,18 @@ bool PlanningSession::cancelWait(uint64_t ticket) {
   return waiters_.cancel(ticket);
 }
 
-v1::RobotCommand PlanningSession::nextCommand(const v1::NextCommandRequest& r) {
-  if (!std::isfinite(r.mission_time_s()) || r.mission_time_s() < 0) {
-    throw InvalidArgument("mission_time_s must be finite and >= 0");
-  }
-  if (!r.has_state()) throw InvalidArgument("state is not set");
-  const robot::BodyState state = wire::fromWire(r.state(), "state");
+v1::RobotCommand PlanningSession::nextCommand(const NextCommandQuery& r) {
   std::vector<std::function<void(uint64_t)>> notify;
   v1::RobotCommand out;
   {
     std::lock_guard lock(mu_);
-    const robot::MissionView view{r.mission_time_s(),
-                                  state,
+    const robot::MissionView view{r.mission_time_s,
+                                  r.state,
                                   &mapper_.map(),
                                   mapper_.objects(),
                                   have_frame_ ? &last_frame_ : nullptr,
                                   mapper_.takeTouchedBlocks(),
-                                  r.blocked()};
+                                  r.blocked};
     const std::optional<robot::Command> step = planner_->next(view);
     if (step) {
       out = wire::toWire(*step);
@@ -203,13 +233,12 @@ v1::PlannerReport PlanningSession::report() const {
   return r;
 }
 
-v1::PostureCommand PlanningSession::arrival(const v1::ArrivalReport& a) const {
-  if (!a.has_body_pose()) throw InvalidArgument("body_pose is not set");
-  const Isometry3d T = wire::fromWire(a.body_pose(), "body_pose");
+v1::PostureCommand PlanningSession::arrival(const ArrivalQuery& a) const {
+  const Isometry3d& T = a.T_W_B;
   std::lock_guard lock(mu_);
   const semantic::ObjectMap* objects = mapper_.objects();
-  const semantic::ObjectModel* obj = objects != nullptr ? objects->find(a.object_id()) : nullptr;
-  if (obj == nullptr) throw NotFound("object " + std::to_string(a.object_id()) + " is not in this session's object map");
+  const semantic::ObjectModel* obj = objects != nullptr ? objects->find(a.object_id) : nullptr;
+  if (obj == nullptr) throw NotFound("object " + std::to_string(a.object_id) + " is not in this session's object map");
   const planning::Vector2d position_W = T.translation().head<2>();
   const Vector3d forward_W = T.linear().col(0);
   const double arrival_yaw = std::atan2(forward_W.y(), forward_W.x());
@@ -217,7 +246,7 @@ v1::PostureCommand PlanningSession::arrival(const v1::ArrivalReport& a) const {
   // viewpoint at its position would have (facing the object's centroid).
   std::optional<double> viewpoint_yaw;
   for (const planning::Viewpoint& v : planner_->executor().lastPlan().tour) {
-    if (v.kind == planning::Viewpoint::Kind::kSemantic && v.object_id == a.object_id() && v.sector == a.sector()) {
+    if (v.kind == planning::Viewpoint::Kind::kSemantic && v.object_id == a.object_id && v.sector == a.sector) {
       viewpoint_yaw = v.yaw_rad;
     }
   }
@@ -281,61 +310,67 @@ void PlanningSession::unwatch(uint64_t handle) {
   watchers_.erase(handle);
 }
 
-void PlanningSession::saveSnapshot(const std::filesystem::path& dir) const {
+SnapshotBytes PlanningSession::takeSnapshot() {
   std::lock_guard lock(mu_);
-  std::filesystem::create_directories(dir);
-  map::saveSnapshot(mapper_.map(), dir / "map.posemap");
-  if (mapper_.objects() != nullptr) {  // written whole, then renamed, like the map
-    const std::filesystem::path tmp = dir / "objects.poseobj.tmp";
-    {
-      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-      const std::string bytes = semantic::encodeObjects(*mapper_.objects());
-      out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-      if (!out) throw IoError("cannot write '" + tmp.string() + "'");
-    }
-    std::filesystem::rename(tmp, dir / "objects.poseobj");
+  SnapshotBytes out;
+  out.frames = frames_;
+  out.map = map::encodeSnapshot(mapper_.map());
+  if (mapper_.objects() != nullptr) out.objects = semantic::encodeObjects(*mapper_.objects());
+  out.info = {{"robot_name", settings_.robot_name}, {"profile", settings_.profile()}, {"method", settings_.method},
+              {"seed", settings_.seed}};
+  if (log_) {  // the next segment starts after the snapshot's frames
+    log_->sync();
+    const std::filesystem::path dir = log_->path().parent_path();
+    log_.reset();
+    log_ = std::make_unique<FrameLogWriter>(dir, frames_ + 1);
   }
-  nlohmann::json j;
-  j["robot_name"] = settings_.robot_name;
-  j["profile"] = settings_.profile();
-  j["method"] = settings_.method;
-  j["seed"] = settings_.seed;
-  j["frames"] = frames_;
-  j["saved_unix_ms"] = unixMs();
-  const std::filesystem::path tmp = dir / "session.json.tmp";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
-    if (!out) throw IoError("cannot write '" + tmp.string() + "'");
-  }
-  std::filesystem::rename(tmp, dir / "session.json");
+  return out;
 }
 
-bool PlanningSession::loadSnapshot(const std::filesystem::path& dir) {
-  if (!std::filesystem::exists(dir / "map.posemap")) return false;
-  map::OccupancyMap m = map::loadSnapshot(dir / "map.posemap");
-  std::optional<semantic::ObjectMap> objects;
-  if (std::ifstream in(dir / "objects.poseobj", std::ios::binary); in && mapper_.semantic()) {
-    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    objects.emplace(semantic::decodeObjects(bytes, (dir / "objects.poseobj").string()));
-  }
-  uint64_t frames = 0;
-  if (std::ifstream in(dir / "session.json"); in) {
-    try {
-      frames = nlohmann::json::parse(in).value("frames", uint64_t{0});
-    } catch (const nlohmann::json::exception& e) {
-      throw FormatError("'" + (dir / "session.json").string() + "' is not valid JSON: " + e.what());
-    }
-  }
+void PlanningSession::saveSnapshot(const std::filesystem::path& dir) { RobotStore(dir).commit(takeSnapshot()); }
+
+bool PlanningSession::loadSnapshot(const std::filesystem::path& dir) { return restore(RobotStore(dir)).found; }
+
+PlanningSession::Restored PlanningSession::restore(const RobotStore& store) {
+  Restored out;
+  std::optional<RobotStore::Saved> saved = store.load(mapper_.semantic());
   std::lock_guard lock(mu_);
-  if (std::abs(m.resolution() - mapper_.map().resolution()) > 1e-12) {
-    throw FormatError("snapshot in '" + dir.string() + "' has resolution " + std::to_string(m.resolution()));
+  if (saved) {
+    if (std::abs(saved->map.resolution() - mapper_.map().resolution()) > 1e-12) {
+      throw FormatError("snapshot in '" + store.dir().string() + "' has resolution " +
+                        std::to_string(saved->map.resolution()) + "; this session's is " +
+                        std::to_string(mapper_.map().resolution()));
+    }
+    mapper_.replaceMap(std::move(saved->map));
+    if (saved->objects) mapper_.replaceObjects(std::move(*saved->objects));
+    frames_ = saved->frames;
+    out.found = true;
+    out.snapshot_frames = frames_;
   }
-  mapper_.replaceMap(std::move(m));
-  if (objects) mapper_.replaceObjects(std::move(*objects));
-  frames_ = frames;
-  resumed_ = true;
-  return true;
+  // The logged frames after the snapshot, decoded and mapped as when they arrived. They
+  // passed this server's limits then, so the limits of today do not refuse them.
+  wire::FrameFormat format = frame_format_;
+  format.max_points = UINT64_MAX;
+  format.max_image_pixels = UINT64_MAX;
+  format.max_coordinate_m = std::numeric_limits<double>::infinity();
+  const RobotStore::Replay r = store.replay(frames_, [&](const FrameLogRecord& record) {
+    v1::SensorFrame frame;
+    if (!frame.ParseFromString(record.payload)) {
+      throw FormatError("frame log in '" + store.dir().string() + "': record " + std::to_string(record.seq) +
+                        " is not a SensorFrame");
+    }
+    try {
+      (void)mapFrameLocked(wire::decodeFrame(frame, format));
+    } catch (const InvalidArgument& e) {
+      throw FormatError("frame log in '" + store.dir().string() + "': record " + std::to_string(record.seq) +
+                        " cannot be decoded: " + e.what());
+    }
+  });
+  out.replayed = r.applied;
+  out.dropped = r.dropped;
+  if (out.replayed > 0) out.found = true;
+  resumed_ = out.found;
+  return out;
 }
 
 }  // namespace pose::service

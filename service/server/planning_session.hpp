@@ -17,7 +17,10 @@
 #include "pose/methods/methods.hpp"
 #include "pose/sensors/omni_camera.hpp"
 #include "pose/v1/pose.pb.h"
+#include "server/frame_log.hpp"
 #include "server/frame_waiters.hpp"
+#include "server/request_validation.hpp"
+#include "server/robot_store.hpp"
 #include "server/session_settings.hpp"
 #include "wire/wire.hpp"
 
@@ -35,10 +38,36 @@ class PlanningSession {
   // --- the sensor stream -------------------------------------------------------------------
   /// What frames sent to this session must look like (wire::decodeFrame).
   const wire::FrameFormat& frameFormat() const { return frame_format_; }
-  /// Maps a decoded frame (insert the scan, fuse the panorama) and wakes waiters whose
-  /// frame count is reached. Returns the points inserted.
-  size_t mapFrame(const wire::DecodedFrame& frame);
+  /// Maps a decoded frame (insert the scan, fuse the panorama), appends `frame_bytes` (its
+  /// SensorFrame as received) to the frame log when one is attached, and wakes waiters
+  /// whose frame count is reached. Returns the points inserted.
+  size_t mapFrame(const wire::DecodedFrame& frame, std::string_view frame_bytes = {});
   uint64_t framesMapped() const;
+
+  // --- crash safety ------------------------------------------------------------------------
+  /// From now on every mapped frame is appended to `log` (which starts at framesMapped() + 1);
+  /// `sync` says when it reaches the disk.
+  void attachLog(std::unique_ptr<FrameLogWriter> log, WalSync sync);
+  /// fdatasync of the frame log (the batch and interval policies); a no-op without one.
+  void syncLog();
+  /// Bytes in the current log segment (0 without a log).
+  uint64_t logBytes() const;
+  /// The session's state now, encoded for RobotStore::commit; with a log attached, the log
+  /// moves on to a new segment starting after these frames (so that the commit can drop
+  /// the old one).
+  SnapshotBytes takeSnapshot();
+  /// What restore found: a snapshot (of how many frames), the frames replayed from the log
+  /// after it, and what the log lost at its end ("" if nothing).
+  struct Restored {
+    bool found = false;
+    uint64_t snapshot_frames = 0;
+    uint64_t replayed = 0;
+    std::string dropped;
+  };
+  /// Loads the store's snapshot into this session and replays the logged frames after it
+  /// (the same decode and mapping step as when they arrived). Throws FormatError naming the
+  /// file for a corrupt snapshot or log.
+  Restored restore(const RobotStore& store);
 
   using Clock = FrameWaiters::Clock;
   /// Runs ready(true) once framesMapped() >= frames (now, or from the mapFrame that gets
@@ -51,12 +80,12 @@ class PlanningSession {
 
   // --- planning ----------------------------------------------------------------------------
   /// The planner's next command for the robot in `request` (frames must be mapped already).
-  v1::RobotCommand nextCommand(const v1::NextCommandRequest& request);
+  v1::RobotCommand nextCommand(const NextCommandQuery& request);
   v1::Tour tour() const;
   v1::PlannerReport report() const;
   /// The observation for a robot standing at a semantic viewpoint of object `object_id`:
   /// the executor's own arrival choice (planning::chooseArrivalPosture) on the session's map.
-  v1::PostureCommand arrival(const v1::ArrivalReport& report) const;
+  v1::PostureCommand arrival(const ArrivalQuery& report) const;
   /// Calls f(version) with each new tour version; returns a handle for unwatch.
   uint64_t watch(std::function<void(uint64_t)> on_new_tour);
   void unwatch(uint64_t handle);
@@ -69,11 +98,9 @@ class PlanningSession {
   planning::PostureGridOptions postureOptions() const;
 
   // --- snapshots ---------------------------------------------------------------------------
-  /// Snapshot: <dir>/map.posemap, <dir>/objects.poseobj (object models, with semantic
-  /// mapping) and <dir>/session.json (robot, method, frames, ...).
-  void saveSnapshot(const std::filesystem::path& dir) const;
-  /// Reads a snapshot saved by saveSnapshot into this session; true if there was one.
-  /// Throws FormatError for a corrupt one.
+  /// Snapshot into the robot store at `dir` (robot_store.hpp: map, object models, manifest).
+  void saveSnapshot(const std::filesystem::path& dir);
+  /// restore(RobotStore(dir)); true if there was a snapshot.
   bool loadSnapshot(const std::filesystem::path& dir);
   bool resumed() const;
 
@@ -83,6 +110,8 @@ class PlanningSession {
   const wire::FrameFormat frame_format_;
   const int64_t opened_unix_ms_;
   mutable std::mutex mu_;
+  /// Maps under mu_ (also the replay); returns the waiters reached.
+  std::vector<FrameWaiters::Ready> mapFrameLocked(const wire::DecodedFrame& frame);
   mapping::FrameMapper mapper_;
   std::unique_ptr<methods::PlannerTour> planner_;
   sensors::CameraFrame last_frame_;
@@ -91,6 +120,8 @@ class PlanningSession {
   bool resumed_ = false;
   std::string end_reason_;
   uint64_t tour_version_ = 0;
+  std::unique_ptr<FrameLogWriter> log_;
+  WalSync log_sync_ = WalSync::kInterval;
   int64_t tour_planned_unix_ms_ = 0;
   FrameWaiters waiters_;
   std::map<uint64_t, std::function<void(uint64_t)>> watchers_;

@@ -1,63 +1,66 @@
 #pragma once
-/// The pose.v1 services, each a gRPC callback service over the shared ServerState.
+/// The pose.v1 services, each a gRPC callback service over the shared ServerState. Every
+/// method is a raw one (raw_messages.hpp): the server parses requests itself, so that a
+/// message that does not parse is INVALID_ARGUMENT naming its type, never gRPC's silent
+/// UNIMPLEMENTED, and a bad frame inside a stream is rejected without ending the stream.
 #include "pose/v1/pose.grpc.pb.h"
 #include "server/server_state.hpp"
 
 namespace pose::service {
 
-class SessionsService final : public v1::Sessions::CallbackService {
+using grpc::ByteBuffer;
+using grpc::CallbackServerContext;
+using grpc::ServerUnaryReactor;
+
+class SessionsService final
+    : public v1::Sessions::WithRawCallbackMethod_OpenSession<v1::Sessions::WithRawCallbackMethod_CloseSession<
+          v1::Sessions::WithRawCallbackMethod_ListSessions<v1::Sessions::Service>>> {
  public:
   explicit SessionsService(ServerState& state) : state_(state) {}
-  grpc::ServerUnaryReactor* OpenSession(grpc::CallbackServerContext* ctx, const v1::OpenSessionRequest* request,
-                                        v1::Session* response) override;
-  grpc::ServerUnaryReactor* CloseSession(grpc::CallbackServerContext* ctx, const v1::CloseSessionRequest* request,
-                                         v1::CloseSessionResponse* response) override;
-  grpc::ServerUnaryReactor* ListSessions(grpc::CallbackServerContext* ctx, const v1::ListSessionsRequest* request,
-                                         v1::ListSessionsResponse* response) override;
+  ServerUnaryReactor* OpenSession(CallbackServerContext* ctx, const ByteBuffer* request, ByteBuffer* response) override;
+  ServerUnaryReactor* CloseSession(CallbackServerContext* ctx, const ByteBuffer* request, ByteBuffer* response) override;
+  ServerUnaryReactor* ListSessions(CallbackServerContext* ctx, const ByteBuffer* request, ByteBuffer* response) override;
 
  private:
   ServerState& state_;
 };
 
-class SensorsService final : public v1::Sensors::CallbackService {
+class SensorsService final : public v1::Sensors::WithRawCallbackMethod_StreamFrames<v1::Sensors::Service> {
  public:
   explicit SensorsService(ServerState& state) : state_(state) {}
-  grpc::ServerReadReactor<v1::SensorFrame>* StreamFrames(grpc::CallbackServerContext* ctx,
-                                                         v1::StreamSummary* summary) override;
+  grpc::ServerReadReactor<ByteBuffer>* StreamFrames(CallbackServerContext* ctx, ByteBuffer* summary) override;
 
  private:
   ServerState& state_;
 };
 
-class PlannerService final : public v1::Planner::CallbackService {
+class PlannerService final
+    : public v1::Planner::WithRawCallbackMethod_GetTour<v1::Planner::WithRawCallbackMethod_WatchTour<
+          v1::Planner::WithRawCallbackMethod_ReportArrival<v1::Planner::WithRawCallbackMethod_ExportMap<
+              v1::Planner::WithRawCallbackMethod_NextCommand<
+                  v1::Planner::WithRawCallbackMethod_GetReport<v1::Planner::Service>>>>>> {
  public:
   explicit PlannerService(ServerState& state) : state_(state) {}
-  grpc::ServerUnaryReactor* GetTour(grpc::CallbackServerContext* ctx, const v1::GetTourRequest* request,
-                                    v1::Tour* response) override;
-  grpc::ServerWriteReactor<v1::Tour>* WatchTour(grpc::CallbackServerContext* ctx,
-                                                const v1::WatchTourRequest* request) override;
-  grpc::ServerUnaryReactor* ReportArrival(grpc::CallbackServerContext* ctx, const v1::ArrivalReport* request,
-                                          v1::PostureCommand* response) override;
-  grpc::ServerUnaryReactor* ExportMap(grpc::CallbackServerContext* ctx, const v1::ExportMapRequest* request,
-                                      v1::MapExport* response) override;
-  grpc::ServerUnaryReactor* NextCommand(grpc::CallbackServerContext* ctx, const v1::NextCommandRequest* request,
-                                        v1::RobotCommand* response) override;
-  grpc::ServerUnaryReactor* GetReport(grpc::CallbackServerContext* ctx, const v1::GetReportRequest* request,
-                                      v1::PlannerReport* response) override;
+  ServerUnaryReactor* GetTour(CallbackServerContext* ctx, const ByteBuffer* request, ByteBuffer* response) override;
+  grpc::ServerWriteReactor<ByteBuffer>* WatchTour(CallbackServerContext* ctx, const ByteBuffer* request) override;
+  ServerUnaryReactor* ReportArrival(CallbackServerContext* ctx, const ByteBuffer* request, ByteBuffer* response) override;
+  ServerUnaryReactor* ExportMap(CallbackServerContext* ctx, const ByteBuffer* request, ByteBuffer* response) override;
+  ServerUnaryReactor* NextCommand(CallbackServerContext* ctx, const ByteBuffer* request, ByteBuffer* response) override;
+  ServerUnaryReactor* GetReport(CallbackServerContext* ctx, const ByteBuffer* request, ByteBuffer* response) override;
 
  private:
   ServerState& state_;
 };
 
-class QueriesService final : public v1::Queries::CallbackService {
+class QueriesService final
+    : public v1::Queries::WithRawCallbackMethod_CastRays<v1::Queries::WithRawCallbackMethod_EvaluatePostureGrid<
+          v1::Queries::WithRawCallbackMethod_SolveTsp<v1::Queries::Service>>> {
  public:
   explicit QueriesService(ServerState& state) : state_(state) {}
-  grpc::ServerUnaryReactor* CastRays(grpc::CallbackServerContext* ctx, const v1::CastRaysRequest* request,
-                                     v1::CastRaysResponse* response) override;
-  grpc::ServerUnaryReactor* EvaluatePostureGrid(grpc::CallbackServerContext* ctx, const v1::PostureGridRequest* request,
-                                                v1::PostureGridResponse* response) override;
-  grpc::ServerUnaryReactor* SolveTsp(grpc::CallbackServerContext* ctx, const v1::SolveTspRequest* request,
-                                     v1::SolveTspResponse* response) override;
+  ServerUnaryReactor* CastRays(CallbackServerContext* ctx, const ByteBuffer* request, ByteBuffer* response) override;
+  ServerUnaryReactor* EvaluatePostureGrid(CallbackServerContext* ctx, const ByteBuffer* request,
+                                          ByteBuffer* response) override;
+  ServerUnaryReactor* SolveTsp(CallbackServerContext* ctx, const ByteBuffer* request, ByteBuffer* response) override;
 
  private:
   ServerState& state_;

@@ -20,7 +20,18 @@ mapping::FrameMapperOptions SessionSettings::mapperOptions() const {
 
 namespace {
 
+constexpr size_t kMaxParametersBytes = 64 << 10;
+constexpr size_t kMaxClassNameBytes = 256;
+
 void setClasses(const v1::OpenSessionRequest& r, methods::MissionBrief* brief) {
+  for (const auto* list : {&r.class_names(), &r.target_classes()}) {
+    for (const std::string& name : *list) {
+      if (name.size() > kMaxClassNameBytes) {
+        throw InvalidArgument("class name " + wire::echo(name) + " is longer than " +
+                              std::to_string(kMaxClassNameBytes) + " bytes");
+      }
+    }
+  }
   if (r.class_names_size() > 0) {
     brief->class_names.assign(r.class_names().begin(), r.class_names().end());
   } else {
@@ -30,7 +41,7 @@ void setClasses(const v1::OpenSessionRequest& r, methods::MissionBrief* brief) {
   if (brief->class_names.size() > 65535) throw InvalidArgument("class_names: more than 65535 classes");
   for (const std::string& t : r.target_classes()) {
     const auto it = std::find(brief->class_names.begin(), brief->class_names.end(), t);
-    if (it == brief->class_names.end()) throw InvalidArgument("target class '" + t + "' is not in class_names");
+    if (it == brief->class_names.end()) throw InvalidArgument("target class " + wire::echo(t) + " is not in class_names");
     const auto id = static_cast<uint16_t>(it - brief->class_names.begin());
     if (std::find(brief->target_classes.begin(), brief->target_classes.end(), id) == brief->target_classes.end()) {
       brief->target_classes.push_back(id);
@@ -39,25 +50,48 @@ void setClasses(const v1::OpenSessionRequest& r, methods::MissionBrief* brief) {
   std::sort(brief->target_classes.begin(), brief->target_classes.end());
 }
 
+void checkBounds(const AlignedBox3d& b, const ServiceLimits& limits) {
+  if ((b.sizes().array() <= 0.0).any()) throw InvalidArgument("exploration_bounds is empty");
+  if (std::max(b.min().cwiseAbs().maxCoeff(), b.max().cwiseAbs().maxCoeff()) > limits.max_coordinate_m) {
+    throw LimitExceeded("exploration_bounds reach beyond +-" + formatLimit(limits.max_coordinate_m) +
+                        " m: the limit max-coordinate-m = " + formatLimit(limits.max_coordinate_m));
+  }
+  requireWithin(b.sizes().x() * b.sizes().y(), limits.max_session_area_m2, "exploration_bounds: footprint (m^2)",
+                "max-session-area-m2");
+  requireWithin(b.sizes().z(), limits.max_session_height_m, "exploration_bounds: height (m)",
+                "max-session-height-m");
+}
+
 }  // namespace
 
-SessionSettings settingsFromRequest(const v1::OpenSessionRequest& r) {
+SessionSettings settingsFromRequest(const v1::OpenSessionRequest& r, const ServiceLimits& limits) {
   SessionSettings s;
-  static const std::regex kName("[A-Za-z0-9_.-]{1,64}");
+  s.limits = limits;
+  // The name is a folder of the state dir: no separators, and no "." or ".." (a first
+  // character that is a letter or digit excludes both, and hidden names).
+  static const std::regex kName("[A-Za-z0-9][A-Za-z0-9_.-]{0,63}");
   if (!std::regex_match(r.robot_name(), kName)) {
-    throw InvalidArgument("robot_name '" + r.robot_name() + "' must be 1-64 characters of A-Z a-z 0-9 _ . -");
+    throw InvalidArgument("robot_name " + wire::echo(r.robot_name()) +
+                          " must be 1-64 characters of A-Z a-z 0-9 _ . -, beginning with a letter or digit");
   }
   s.robot_name = r.robot_name();
   s.method = r.method().empty() ? "pose" : r.method();
+  if (s.method.size() > 64) throw InvalidArgument("method " + wire::echo(s.method) + " is not a method");
   (void)methods::methodSpec(s.method);  // throws naming the available methods
   s.vlm_provider = r.vlm_provider();
+  if (s.vlm_provider.size() > 64) throw InvalidArgument("vlm_provider " + wire::echo(s.vlm_provider) + " is unknown");
   s.seed = r.seed();
+  if (r.profile().size() > 64) throw InvalidArgument("profile " + wire::echo(r.profile()) + " is unknown");
+  if (r.parameters_yaml().size() > kMaxParametersBytes) {
+    throw LimitExceeded("parameters_yaml has " + std::to_string(r.parameters_yaml().size()) + " bytes; at most " +
+                        std::to_string(kMaxParametersBytes));
+  }
   params::ParameterSet parameters = params::ParameterSet::builtin(r.profile().empty() ? "sim" : r.profile());
   if (!r.parameters_yaml().empty()) parameters.overrideFrom(r.parameters_yaml(), "parameters_yaml");
   s.brief.profile = methods::buildProfile(parameters);
   if (!r.has_exploration_bounds()) throw InvalidArgument("exploration_bounds is not set");
   s.brief.bounds_W = wire::boxFromWire(r.exploration_bounds(), "exploration_bounds");
-  if ((s.brief.bounds_W.sizes().array() <= 0.0).any()) throw InvalidArgument("exploration_bounds is empty");
+  checkBounds(s.brief.bounds_W, limits);
   setClasses(r, &s.brief);
   if ((r.panorama_width() == 0) != (r.panorama_height() == 0)) {
     throw InvalidArgument("panorama_width and panorama_height must both be set or both be 0");
@@ -72,6 +106,8 @@ SessionSettings settingsFromRequest(const v1::OpenSessionRequest& r) {
     s.panorama_width = static_cast<int>(r.panorama_width());
     s.panorama_height = static_cast<int>(r.panorama_height());
   }
+  requireWithin(static_cast<double>(s.panorama_width) * s.panorama_height, static_cast<double>(limits.max_image_pixels),
+                "panorama_width x panorama_height (pixels)", "max-image-pixels");
   s.occupancy_only = r.occupancy_only();
   return s;
 }

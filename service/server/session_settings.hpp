@@ -7,6 +7,7 @@
 #include "pose/mapping/frame_mapper.hpp"
 #include "pose/methods/methods.hpp"
 #include "pose/v1/pose.pb.h"
+#include "server/limits.hpp"
 
 namespace pose::service {
 
@@ -19,6 +20,8 @@ struct SessionSettings {
   bool occupancy_only = false;
   /// VLM calls are saved under this folder ("" = not saved).
   std::string vlm_log_dir;
+  /// The server's limits when the session was opened (frames are decoded within them).
+  ServiceLimits limits;
 
   const std::string& profile() const { return brief.profile.name; }
   /// The mapping step's options: the profile's, with the request's panorama size, class
@@ -26,8 +29,10 @@ struct SessionSettings {
   mapping::FrameMapperOptions mapperOptions() const;
 };
 
-/// The settings an OpenSession request asks for; throws InvalidArgument naming the field
-/// (FormatError naming the line for bad parameters_yaml).
-SessionSettings settingsFromRequest(const v1::OpenSessionRequest& request);
+/// The settings an OpenSession request asks for — the OpenSession validation: throws
+/// InvalidArgument naming the field (FormatError naming the line for bad parameters_yaml),
+/// LimitExceeded for bounds or a panorama past `limits`. Robot names are 1-64 characters of
+/// A-Z a-z 0-9 _ . - beginning with a letter or digit (they name a folder of the state dir).
+SessionSettings settingsFromRequest(const v1::OpenSessionRequest& request, const ServiceLimits& limits = {});
 
 }  // namespace pose::service

@@ -76,10 +76,11 @@ TEST(ReportArrival, AnswersTheExecutorsChoiceForEveryPostureMode) {
       const planning::ArrivalPosture expected = planning::chooseArrivalPosture(
           *h.result.outputs.map, obj, {s.x_m, s.y_m}, s.yaw_rad, yaw_vp, config, robot);
       v1::ArrivalReport report;
+      report.set_session_id(session.id());
       report.set_object_id(h.target);
       report.set_sector(-1);
       *report.mutable_body_pose() = wire::toWire(sim::bodyPose(s, spot));
-      const v1::PostureCommand got = session.arrival(report);
+      const v1::PostureCommand got = session.arrival(service::validateArrival(report, {}));
       EXPECT_EQ(got.tilt(), expected.tilted) << method << " " << got.reason();
       EXPECT_NEAR(got.yaw(), expected.yaw_rad, 1e-9) << method << " " << got.reason();
       EXPECT_NEAR(got.pitch(), expected.pitch_rad, 1e-12) << method;
@@ -105,10 +106,11 @@ TEST(ReportArrival, UsesTheViewpointOfTheCurrentTourWhenTheRobotNamesIt) {
   service::PlanningSession session("s", service::settingsFromRequest(client::openRequestFor(h.world, "r", "pose", 1, h.options)));
   ASSERT_TRUE(session.loadSnapshot(h.snapshot));
   v1::NextCommandRequest next;
+  next.set_session_id(session.id());
   *next.mutable_state() = wire::toWire(at(2.0, 6.0, 0.0));
   for (double t : {0.0, 1.0}) {
     next.set_mission_time_s(t);
-    (void)session.nextCommand(next);  // start capture, then the first plan
+    (void)session.nextCommand(service::validateNextCommand(next, {}));  // start capture, then the first plan
   }
   const v1::Tour tour = session.tour();
   const v1::Viewpoint* semantic = nullptr;
@@ -119,10 +121,11 @@ TEST(ReportArrival, UsesTheViewpointOfTheCurrentTourWhenTheRobotNamesIt) {
   const sim::SpotParams spot = methods::builtinProfile("sim").spot;
   const robot::BodyState s = at(semantic->x(), semantic->y(), 1.0);
   v1::ArrivalReport report;
+  report.set_session_id(session.id());
   report.set_object_id(semantic->object_id());
   report.set_sector(semantic->sector());
   *report.mutable_body_pose() = wire::toWire(sim::bodyPose(s, spot));
-  const v1::PostureCommand got = session.arrival(report);
+  const v1::PostureCommand got = session.arrival(service::validateArrival(report, {}));
   const planning::ArrivalPosture expected = planning::chooseArrivalPosture(
       *h.result.outputs.map, h.result.outputs.objects->find(semantic->object_id()), {s.x_m, s.y_m}, s.yaw_rad,
       semantic->yaw(), methods::plannerConfig("pose", h.world, 1), methods::robotModel(spot));

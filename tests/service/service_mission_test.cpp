@@ -88,7 +88,12 @@ TEST(MissionThroughServer, SameMetricsAsInProcessForTheSameSeed) {
 
   // Closed with a snapshot and reopened: the occupancy map and the object models are back.
   rpc.close(/*save_snapshot=*/true);
-  EXPECT_TRUE(fs::exists(state / "robots" / "sim-robot" / "objects.poseobj"));
+  {
+    std::ifstream manifest(state / "robots" / "sim-robot" / "session.json");
+    const nlohmann::json m = nlohmann::json::parse(manifest);
+    ASSERT_TRUE(m.contains("objects_file")) << m.dump();
+    EXPECT_TRUE(fs::exists(state / "robots" / "sim-robot" / m["objects_file"].get<std::string>()));
+  }
   client::RobotClient again(ts.clientOptions());
   v1::OpenSessionRequest reopen = client::openRequestFor(world, "sim-robot", "pose", o.seed, o, "offline");
   reopen.set_resume(true);
@@ -121,7 +126,7 @@ TEST(MissionThroughServer, SigtermSavesTheMapAndARestartedServerResumesIt) {
     before = c.exportMap(true, false, false).snapshot();
     EXPECT_EQ(server.stop(), 0);  // SIGTERM while the session (and its stream) is open
   }
-  EXPECT_TRUE(fs::exists(state / "robots" / "survivor" / "map.posemap"));
+  EXPECT_TRUE(fs::exists(state / "robots" / "survivor" / "session.json"));
   client::ServerProcess again(POSE_BINARY, dir, state, /*grace_s=*/1.0);
   ASSERT_GT(again.port(), 0);
   client::RobotClient c(again.clientOptions());

@@ -20,18 +20,6 @@ using client::RobotClient;
 using client::RpcError;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// Runs f, expecting an RpcError with `code` whose message contains `needle`.
-template <typename F>
-void expectRpcError(F&& f, grpc::StatusCode code, const std::string& needle) {
-  try {
-    f();
-    ADD_FAILURE() << "no error; expected code " << code << " with '" << needle << "'";
-  } catch (const RpcError& e) {
-    EXPECT_EQ(e.code(), code) << e.what();
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
-}
-
 v1::CastRaysRequest raysAt(const std::string& session, const std::vector<wire::Ray>& rays) {
   v1::CastRaysRequest r;
   r.mutable_map()->set_session_id(session);
@@ -124,7 +112,7 @@ TEST(Sensors, BadFramesAreRejectedWithReasonsAndGoodOnesKept) {
   EXPECT_NE(s.rejections(2).find("body_pose.position.x is not finite"), std::string::npos) << s.rejections(2);
   EXPECT_NE(s.rejections(3).find("must be FLOAT32 or FLOAT64"), std::string::npos) << s.rejections(3);
   EXPECT_NE(s.rejections(4).find("no 'y' field"), std::string::npos) << s.rejections(4);
-  EXPECT_NE(s.rejections(5).find("images[0].data is not a decodable"), std::string::npos) << s.rejections(5);
+  EXPECT_NE(s.rejections(5).find("images[0].data is not a PNG"), std::string::npos) << s.rejections(5);
   EXPECT_NE(s.rejections(6).find("the PNG is 16 x 16, not the declared 1024 x 512"), std::string::npos)
       << s.rejections(6);
   EXPECT_NE(s.rejections(7).find("point 7 has a non-finite y"), std::string::npos) << s.rejections(7);
@@ -244,7 +232,7 @@ TEST(Queries, SolveTspExactAndBadCosts) {
   big.set_n(300);
   for (int i = 0; i < 300; ++i)
     for (int j = 0; j < 300; ++j) big.add_costs(i == j ? 0.0 : 1.0 + ((i * 7919 + j * 104729) % 1000));
-  big.set_max_iterations(int64_t{1} << 40);
+  big.set_max_iterations(1000000);  // the server's cap (max-tsp-iterations); far beyond 3 s
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(3));
   v1::SolveTspResponse out;

@@ -5,7 +5,9 @@
 #include <string>
 #include <vector>
 
+#include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
 
 #include "pose/client/robot_client.hpp"
 #include "pose/v1/pose.grpc.pb.h"
@@ -13,6 +15,18 @@
 #include "wire/wire.hpp"
 
 namespace pose::test {
+
+/// Runs f, expecting a client::RpcError with `code` whose message contains `needle`.
+template <typename F>
+void expectRpcError(F&& f, grpc::StatusCode code, const std::string& needle) {
+  try {
+    f();
+    ADD_FAILURE() << "no error; expected code " << code << " with '" << needle << "'";
+  } catch (const client::RpcError& e) {
+    EXPECT_EQ(e.code(), code) << e.what();
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
 
 struct TestServer {
   explicit TestServer(service::ServerOptions o = {}) {
@@ -58,6 +72,76 @@ inline v1::SensorFrame wallFrame(double t_s = 0.0) {
   f.set_mission_time_s(t_s);
   wire::encodePoints(pts, Vector3d(1, 5, 1), f.mutable_cloud());
   return f;
+}
+
+/// One unary call of `method` ("/pose.v1.Queries/CastRays") with raw request bytes, through
+/// the generic stub (what a client of another make may send). Returns the status; the
+/// response bytes in *response.
+inline grpc::Status rawUnaryCall(const std::shared_ptr<grpc::Channel>& channel, const std::string& method,
+                                 const std::string& request, std::string* response = nullptr) {
+  grpc::GenericStub stub(channel);
+  grpc::CompletionQueue cq;
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  grpc::Slice slice(request);
+  grpc::ByteBuffer in(&slice, 1), out;
+  auto call = stub.PrepareUnaryCall(&ctx, method, in, &cq);
+  call->StartCall();
+  grpc::Status status;
+  call->Finish(&out, &status, reinterpret_cast<void*>(1));
+  void* tag = nullptr;
+  bool ok = false;
+  cq.Next(&tag, &ok);
+  if (response != nullptr) {
+    response->clear();
+    std::vector<grpc::Slice> slices;
+    if (status.ok() && out.Dump(&slices).ok()) {
+      for (const auto& sl : slices) response->append(reinterpret_cast<const char*>(sl.begin()), sl.size());
+    }
+  }
+  return status;
+}
+
+/// StreamFrames with raw messages (any bytes): writes each, half-closes, returns the status
+/// and the summary.
+inline grpc::Status rawFrameStream(const std::shared_ptr<grpc::Channel>& channel,
+                                   const std::vector<std::string>& messages, v1::StreamSummary* summary) {
+  grpc::GenericStub stub(channel);
+  grpc::CompletionQueue cq;
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  auto await = [&cq] {
+    void* tag = nullptr;
+    bool ok = false;
+    cq.Next(&tag, &ok);
+    return ok;
+  };
+  auto call = stub.PrepareCall(&ctx, "/pose.v1.Sensors/StreamFrames", &cq);
+  call->StartCall(reinterpret_cast<void*>(1));
+  await();
+  for (const std::string& m : messages) {
+    grpc::Slice slice(m);
+    grpc::ByteBuffer b(&slice, 1);
+    call->Write(b, reinterpret_cast<void*>(2));
+    if (!await()) break;
+  }
+  call->WritesDone(reinterpret_cast<void*>(3));
+  await();
+  grpc::ByteBuffer reply;
+  call->Read(&reply, reinterpret_cast<void*>(4));
+  const bool got = await();
+  grpc::Status status;
+  call->Finish(&status, reinterpret_cast<void*>(5));
+  await();
+  if (got && summary != nullptr) {
+    std::vector<grpc::Slice> slices;
+    std::string bytes;
+    if (reply.Dump(&slices).ok()) {
+      for (const auto& sl : slices) bytes.append(reinterpret_cast<const char*>(sl.begin()), sl.size());
+    }
+    summary->ParseFromString(bytes);
+  }
+  return status;
 }
 
 }  // namespace pose::test

@@ -16,7 +16,8 @@ extern char** environ;
 namespace pose::client {
 
 ServerProcess::ServerProcess(const std::string& binary, const std::filesystem::path& dir,
-                             const std::filesystem::path& state_dir, double grace_s) {
+                             const std::filesystem::path& state_dir, double grace_s,
+                             const std::vector<std::string>& extra_args) {
   namespace fs = std::filesystem;
   fs::create_directories(dir);
   const fs::path port_file = dir / "port";
@@ -25,6 +26,7 @@ ServerProcess::ServerProcess(const std::string& binary, const std::filesystem::p
   std::vector<std::string> args = {binary,          "serve",   "--listen",      "127.0.0.1:0",
                                    "--port-file",   port_file.string(), "--state-dir", state_dir.string(),
                                    "--grace",       std::to_string(grace_s)};
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
   std::vector<char*> argv;
   for (std::string& s : args) argv.push_back(s.data());
   argv.push_back(nullptr);
@@ -57,9 +59,18 @@ ClientOptions ServerProcess::clientOptions() const {
   return c;
 }
 
+int ServerProcess::kill() {
+  if (pid_ <= 0) return 0;
+  ::kill(pid_, SIGKILL);
+  int status = 0;
+  waitpid(pid_, &status, 0);
+  pid_ = -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
 int ServerProcess::stop() {
   if (pid_ <= 0) return 0;
-  kill(pid_, SIGTERM);
+  ::kill(pid_, SIGTERM);
   int status = 0;
   waitpid(pid_, &status, 0);
   pid_ = -1;
