@@ -22,8 +22,9 @@ struct ServerOptions {
   /// PEM files; both set: TLS only (plaintext clients cannot connect).
   std::string tls_cert_path, tls_key_path;
   /// Each robot's saved state (robot_store.hpp): <state_dir>/robots/<robot_name>/ holds its
-  /// latest snapshot and the frame log since; VLM calls go to .../vlm/. Empty: nothing is
-  /// saved (no snapshots, no frame log).
+  /// latest snapshot and the frame log since; VLM calls go to .../vlm/; sessions opened with
+  /// record_mcap: <state_dir>/recordings/<session_id>.mcap. Empty: nothing is saved (no
+  /// snapshots, no frame log).
   std::filesystem::path state_dir;
   /// When the frame log reaches the disk (frame_log.hpp), and the interval for kInterval.
   WalSync wal_sync = WalSync::kInterval;

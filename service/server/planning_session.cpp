@@ -52,6 +52,33 @@ PlanningSession::PlanningSession(std::string id, SessionSettings settings)
   run.out_dir = settings_.vlm_log_dir;
   planner_ = methods::makePlannerTour(settings_.method, settings_.brief, settings_.brief.profile.spot, settings_.seed,
                                       run, /*use_environment=*/false);
+  if (!settings_.recording_path.empty()) {
+    std::filesystem::create_directories(std::filesystem::path(settings_.recording_path).parent_path());
+    recorder_ = std::make_unique<record::MissionRecorder>(settings_.recording_path, settings_.brief.profile.spot,
+                                                          settings_.brief.class_names);
+  }
+}
+
+PlanningSession::~PlanningSession() {
+  try {
+    finishRecording();
+  } catch (const std::exception&) {  // NOTE: a destructor must not throw; CloseSession reports it
+  }
+}
+
+void PlanningSession::recordFrameLocked(const wire::DecodedFrame& d) {
+  if (d.T_W_B) recorder_->addBodyPose(d.t_s, *d.T_W_B);
+  if (d.has_cloud) recorder_->addScan(d.t_s, d.T_W_L, d.points_W);
+  if (d.has_image) recorder_->addPanorama(d.t_s, d.rgb, d.T_W_C);
+  if (d.has_masks && mapper_.objects() != nullptr) recorder_->addObjects(d.t_s, *mapper_.objects());
+}
+
+void PlanningSession::finishRecording() {
+  std::lock_guard lock(mu_);
+  if (!recorder_) return;
+  recorder_->addEvents(planner_->events());
+  recorder_->close();
+  recorder_.reset();
 }
 
 v1::Session PlanningSession::describe() const {
@@ -65,6 +92,7 @@ v1::Session PlanningSession::describe() const {
   s.mutable_opened()->set_nanos(static_cast<int32_t>(opened_unix_ms_ % 1000) * 1000000);
   s.set_frames(frames_);
   s.set_resumed(resumed_);
+  s.set_recording_path(settings_.recording_path);
   return s;
 }
 
@@ -87,6 +115,7 @@ size_t PlanningSession::mapFrame(const wire::DecodedFrame& d, std::string_view f
   {
     std::lock_guard lock(mu_);
     ready = mapFrameLocked(d);
+    if (recorder_) recordFrameLocked(d);  // live frames only: a resume's replay is not recorded again
     if (log_) {
       // Logged once mapped: the log holds exactly the frames the map has taken in. A log
       // that cannot be written is dropped (the session goes on; the periodic snapshots

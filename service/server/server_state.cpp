@@ -89,7 +89,12 @@ std::shared_ptr<PlanningSession> ServerState::open(const v1::OpenSessionRequest&
   } unreserve{this, settings.robot_name};
 
   // Built (and its saved state read) outside the lock.
-  auto session = std::make_shared<PlanningSession>(settings.robot_name + "-" + std::to_string(n), settings);
+  const std::string id = settings.robot_name + "-" + std::to_string(n);
+  if (request.record_mcap()) {
+    if (options_.state_dir.empty()) throw InvalidArgument("record_mcap: this server has no --state-dir to record to");
+    settings.recording_path = (options_.state_dir / "recordings" / (id + ".mcap")).string();
+  }
+  auto session = std::make_shared<PlanningSession>(id, settings);
   if (!dir.empty()) {
     RobotStore store(dir);
     if (request.resume()) {
@@ -160,6 +165,7 @@ void ServerState::close(const std::string& session_id, bool save_snapshot) {
       RobotStore(dir).clear();
     }
   }
+  s->finishRecording();
   // Freed sessions' memory goes back to the system (glibc keeps it in its arenas otherwise;
   // 500 opened and closed sessions kept it all).
   malloc_trim(0);

@@ -22,6 +22,8 @@ struct SessionSettings {
   std::string vlm_log_dir;
   /// The server's limits when the session was opened (frames are decoded within them).
   ServiceLimits limits;
+  /// The session is recorded to this MCAP file (OpenSession.record_mcap; "" = not recorded).
+  std::string recording_path;
 
   const std::string& profile() const { return brief.profile.name; }
   /// The mapping step's options: the profile's, with the request's panorama size, class

@@ -449,11 +449,15 @@ DecodedFrame decodeFrame(const v1::SensorFrame& f, const FrameFormat& format) {
                             " m (the limit max-coordinate-m)");
     }
   };
-  if (f.has_body_pose()) bounded(fromWire(f.body_pose(), "body_pose").translation(), "body_pose.position");
+  if (f.has_body_pose()) {
+    d.T_W_B = fromWire(f.body_pose(), "body_pose");
+    bounded(d.T_W_B->translation(), "body_pose.position");
+  }
   if (f.has_cloud()) {
     d.has_cloud = true;
     if (!f.cloud().has_sensor_pose()) throw InvalidArgument("cloud.sensor_pose is not set (the rays' origin)");
-    d.origin_W = fromWire(f.cloud().sensor_pose(), "cloud.sensor_pose").translation();
+    d.T_W_L = fromWire(f.cloud().sensor_pose(), "cloud.sensor_pose");
+    d.origin_W = d.T_W_L.translation();
     bounded(d.origin_W, "cloud.sensor_pose.position");
     d.points_W = decodePoints(f.cloud(), "cloud", format.max_points);
   }

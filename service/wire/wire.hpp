@@ -4,6 +4,7 @@
 /// InvalidArgument naming the message field that is wrong, so the server can answer
 /// INVALID_ARGUMENT with a readable reason.
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -105,7 +106,9 @@ struct FrameFormat {
 /// A sensor frame decoded and validated, ready to map.
 struct DecodedFrame {
   double t_s = 0.0;                   ///< the robot's mission clock
+  std::optional<Isometry3d> T_W_B;    ///< body pose, when the frame has one (not needed to map)
   bool has_cloud = false;
+  Isometry3d T_W_L = Isometry3d::Identity();  ///< the cloud's sensor pose
   Vector3d origin_W = Vector3d::Zero();  ///< the rays' origin (cloud.sensor_pose)
   std::vector<Vector3f> points_W;     ///< returns in the world frame
   bool has_image = false;

@@ -73,6 +73,12 @@ struct ExecutedPosture {
   robot::BodyState state;  ///< base pose and the held posture
 };
 
+/// A point of the driven track: the state at time t_s.
+struct TrackPoint {
+  double t_s;
+  robot::BodyState state;
+};
+
 /// The metrics contract of a run (DESIGN.md §6): everything metrics.json holds outside its
 /// compute block. A pure function of (scene, method, parameters, seed).
 struct MissionMetrics {
@@ -104,6 +110,11 @@ struct ComputeTimings {
 /// What a run leaves besides its metrics: the trajectory, the source's log and the maps.
 struct MissionOutputs {
   std::vector<robot::BodyState> path;                  ///< state at every scan
+  /// The motion as driven: the state at the start and at the end of every motion segment
+  /// (turns, drives, posture changes, holds), in time order. Between two points the state
+  /// changes linearly (yaw the shorter way round), so this is the exact trajectory; its
+  /// length up to t equals the timeseries' dist_m.
+  std::vector<TrackPoint> track;
   std::vector<ExecutedPosture> postures;
   std::vector<std::pair<double, std::string>> events;  ///< the source's log (events.log)
   std::unique_ptr<map::OccupancyMap> map;
@@ -121,6 +132,7 @@ using ProgressFn = std::function<void(const TimeSample&, double wall_s)>;
 
 /// Called after every scan is inserted, with the map as it now is.
 using ScanFn = std::function<void(const map::OccupancyMap&, const robot::BodyState&)>;
+/// Camera frames given to the hooks carry rgb and instance images; depth is not rendered.
 /// Called with the panorama rendered at each posture observation (k = 0, 1, ...).
 using ObservationFn = std::function<void(const sensors::CameraFrame&, int k)>;
 /// Called after each camera frame was fused, with the object models as they now are.
