@@ -73,6 +73,34 @@ TEST(Tsplib, BadFilesNameTheSourceAndLine) {
                 .find("EDGE_WEIGHT_TYPE 'XRAY' is not supported"),
             std::string::npos);
   EXPECT_THROW(readTsplib("/nonexistent/file.tsp"), IoError);
+  EXPECT_NE(message("NAME: x\nTYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: EUC_2D\nNODE_COORD_SECTION\n1 0 0\n1 1 1\n")
+                .find("bad.tsp:7: bad or repeated node id 1"),
+            std::string::npos);
+}
+
+TEST(Tsplib, ADimensionTheDataCannotHoldFailsAtTheDataNotInAnAllocation) {
+  // Fuzz finding (tsplib harness): a 140-byte file declaring DIMENSION 77777773 with a full
+  // matrix sized its weights by the declaration (n^2 = 6e15 doubles): std::bad_alloc. Memory
+  // now follows the text read, so it is a FormatError at the first missing number.
+  const std::string full =
+      "NAME: f\nTYPE: ATSP\nDIMENSION: 77777773\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: FULL_MATRIX\n"
+      "EDGE_WEIGHT_SECTION\n0 1 2\n3 0 4\n5 6\n0\nEOF\n";
+  try {
+    (void)parseTsplib(full, "big.atsp");
+    ADD_FAILURE() << "accepted";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("big.atsp:11: edge weight 'EOF' is not a number"), std::string::npos)
+        << e.what();
+  }
+  const std::string coords = "NAME: c\nTYPE: TSP\nDIMENSION: 2000000000\nEDGE_WEIGHT_TYPE: EUC_2D\n"
+                             "NODE_COORD_SECTION\n1 0 0\n2 1 1\n";
+  try {
+    (void)parseTsplib(coords, "big.tsp");
+    ADD_FAILURE() << "accepted";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("big.tsp:7: file ends while reading node id"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

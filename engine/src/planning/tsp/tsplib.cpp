@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <unordered_set>
 
 #include "pose/core/error.hpp"
 
@@ -47,20 +48,31 @@ class Parser {
       else if (key == "NODE_COORD_TYPE" || key == "DISPLAY_DATA_TYPE" || key == "CAPACITY") continue;
       else if (key == "NODE_COORD_SECTION") {
         requireDimension(inst);
-        xs.resize(inst.dimension);
-        ys.resize(inst.dimension);
-        std::vector<uint8_t> seen(inst.dimension, 0);
+        // Nothing is sized by DIMENSION before its data has been read: memory follows the
+        // text, so a small file declaring 10^8 nodes fails at its end, not in an allocation.
+        std::vector<double> read;
+        std::unordered_set<int> seen;
         for (int k = 0; k < inst.dimension; ++k) {
-          const int id = static_cast<int>(nextNumber("node id"));
-          if (id < 1 || id > inst.dimension || seen[id - 1]++) fail("bad or repeated node id " + std::to_string(id));
-          xs[id - 1] = nextNumber("x coordinate");
-          ys[id - 1] = nextNumber("y coordinate");
+          const double id = nextNumber("node id");
+          if (id < 1 || id > inst.dimension || id != std::floor(id) || !seen.insert(static_cast<int>(id)).second) {
+            fail("bad or repeated node id " + token_);
+          }
+          read.push_back(id);
+          read.push_back(nextNumber("x coordinate"));
+          read.push_back(nextNumber("y coordinate"));
+        }
+        xs.assign(inst.dimension, 0.0);
+        ys.assign(inst.dimension, 0.0);
+        for (size_t k = 0; k < read.size(); k += 3) {
+          xs[static_cast<size_t>(read[k]) - 1] = read[k + 1];
+          ys[static_cast<size_t>(read[k]) - 1] = read[k + 2];
         }
         have_coords = true;
       } else if (key == "EDGE_WEIGHT_SECTION") {
         requireDimension(inst);
-        weights.resize(explicitCount(format, inst.dimension));
-        for (double& w : weights) w = nextNumber("edge weight");
+        const size_t count = explicitCount(format, inst.dimension);
+        weights.clear();
+        for (size_t k = 0; k < count; ++k) weights.push_back(nextNumber("edge weight"));  // as read: see above
         have_weights = true;
       } else if (key == "DISPLAY_DATA_SECTION") {
         requireDimension(inst);
