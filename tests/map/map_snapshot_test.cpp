@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -96,6 +97,44 @@ TEST(MapSnapshotTest, RefusesForeignTruncatedCorruptAndNewerFiles) {
   EXPECT_NE(errorOf(dir / "newer.posemap").find("version 99"), std::string::npos);
 
   EXPECT_THROW((void)loadSnapshot(dir / "does_not_exist.posemap"), IoError);
+}
+
+/// CRC-32 (IEEE, reflected), bit by bit: an independent reference for the file's checksum.
+uint32_t crc32Reference(const char* data, size_t n) {
+  uint32_t c = 0xFFFFFFFFu;
+  for (size_t i = 0; i < n; ++i) {
+    c ^= static_cast<uint8_t>(data[i]);
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  return c ^ 0xFFFFFFFFu;
+}
+
+TEST(MapSnapshotTest, ABlockIndexWhoseKeyOverflowsIsRefused) {
+  // Fuzz finding (map_snapshot harness, UBSan): block index x = -2^31 + 1 made index * 8
+  // overflow int32 before the range check (the wrapped key, 8, passed it). The file is well
+  // formed otherwise, with a correct checksum.
+  OccupancyMap one;
+  one.update({0, 0, 0}, true);
+  std::string bytes = encodeSnapshot(one);
+  constexpr size_t kFirstIndex = 8 + sizeof(uint32_t) + 6 * sizeof(double) + sizeof(uint64_t);
+  for (const int32_t x : {-2147483647, 2147483647, (1 << 23) / 8}) {
+    std::memcpy(bytes.data() + kFirstIndex, &x, sizeof x);
+    const uint32_t crc = crc32Reference(bytes.data() + 8, bytes.size() - 8 - sizeof(uint32_t));
+    std::memcpy(bytes.data() + bytes.size() - sizeof(uint32_t), &crc, sizeof crc);
+    try {
+      (void)decodeSnapshot(bytes, "hostile.posemap");
+      ADD_FAILURE() << "block x = " << x << " accepted";
+    } catch (const FormatError& e) {
+      EXPECT_NE(std::string(e.what()).find("'hostile.posemap': block 0 has an out-of-range index"), std::string::npos)
+          << e.what();
+    }
+  }
+  // The largest index in range still loads (the check is not stricter than before).
+  const int32_t last = (1 << 23) / 8 - 1;
+  std::memcpy(bytes.data() + kFirstIndex, &last, sizeof last);
+  const uint32_t crc = crc32Reference(bytes.data() + 8, bytes.size() - 8 - sizeof(uint32_t));
+  std::memcpy(bytes.data() + bytes.size() - sizeof(uint32_t), &crc, sizeof crc);
+  EXPECT_EQ(decodeSnapshot(bytes, "edge.posemap").numBlocks(), 1u);
 }
 
 }  // namespace

@@ -110,7 +110,13 @@ OccupancyMap decodeSnapshot(std::string_view bytes, const std::string& file) {
     index.x() = r.get<int32_t>(field);
     index.y() = r.get<int32_t>(field);
     index.z() = r.get<int32_t>(field);
-    if (!keyInRange(index * kBlockSize)) {
+    // In 64 bits: index * kBlockSize of a hostile index overflows int32 (UB, and the wrapped
+    // key could pass the range check).
+    const auto in_range = [](int32_t b) {
+      const int64_t k = int64_t{b} * kBlockSize;
+      return k >= -int64_t{kMaxKeyAbs} && k < int64_t{kMaxKeyAbs};
+    };
+    if (!in_range(index.x()) || !in_range(index.y()) || !in_range(index.z())) {
       throw FormatError("map snapshot '" + file + "': " + field + " has an out-of-range index");
     }
     OccupancyBlock& block = map.getOrCreateBlock(index);
