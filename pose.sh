@@ -4,6 +4,8 @@
 #   ./pose.sh test    build and run every test with ctest
 #   ./pose.sh bench   the paper's benchmark suite (pose bench --suite paper; writes out/bench/)
 #   ./pose.sh microbench  build and run the microbenchmarks
+#   ./pose.sh fuzz [SECONDS] [HARNESS...]  the libFuzzer build (clang, ASan + UBSan, in build-fuzz/),
+#                     then each harness (default: all) SECONDS (default 60) on its seeds (fuzz/README.md)
 #   ./pose.sh build   only set up and build
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -42,6 +44,28 @@ case "$verb" in
   microbench)
     setup_and_build
     "$build_dir/bin/pose_microbench" "$@" ;;
+  fuzz)
+    "$root/scripts/install-deps.sh"
+    seconds="${1:-60}"
+    shift || true
+    fuzz_dir="${POSE_FUZZ_BUILD_DIR:-$root/build-fuzz}"
+    if [[ ! -f "$fuzz_dir/CMakeCache.txt" ]]; then
+      cmake -S "$root" -B "$fuzz_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
+        -DCMAKE_CXX_COMPILER=clang++ -DPOSE_FUZZ=ON -DPOSE_BUILD_TESTS=OFF -DPOSE_BUILD_BENCH=OFF >/dev/null
+    fi
+    harnesses=("$@")
+    if ((${#harnesses[@]} == 0)); then
+      read -r -a harnesses < <(sed -n '/^set(POSE_FUZZ_HARNESSES/,/)/p' "$root/fuzz/CMakeLists.txt" |
+                               tr -d '()' | sed 's/set//; s/POSE_FUZZ_HARNESSES//' | tr '\n' ' ')
+    fi
+    cmake --build "$fuzz_dir" -j "$jobs" --target "${harnesses[@]/#/pose_fuzz_}"
+    failed=0
+    for h in "${harnesses[@]}"; do
+      echo "== $h (${seconds} s)"
+      "$root/fuzz/run_harness.sh" "$fuzz_dir/bin/pose_fuzz_$h" "$seconds" "$root/fuzz/corpus/$h" \
+        "$fuzz_dir/fuzz/work/$h" || failed=1
+    done
+    exit "$failed" ;;
   *)
-    echo "usage: ./pose.sh {demo|test|bench|microbench|build} [args...]" >&2; exit 2 ;;
+    echo "usage: ./pose.sh {demo|test|bench|microbench|build|fuzz} [args...]" >&2; exit 2 ;;
 esac

@@ -29,6 +29,9 @@ packages=(
   # mission reports: three.js for the 3D view (copied beside report.html); headless Chromium
   # opens the reports in the tests
   libjs-three chromium
+  # ./pose.sh fuzz: clang's libFuzzer with AddressSanitizer and UBSan (the runtimes are in
+  # libclang-rt-14-dev)
+  clang libclang-rt-14-dev
 )
 
 missing=()
