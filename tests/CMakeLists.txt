@@ -97,10 +97,14 @@ set_tests_properties(record_report_data PROPERTIES FIXTURES_REQUIRED pose_record
 pose_add_test(pose_service_test
   SOURCES service/service_rpc_test.cpp service/service_mission_test.cpp service/wire_fuzz_test.cpp
           service/arrival_test.cpp service/service_recording_test.cpp service/robustness_test.cpp
-          service/crash_safety_test.cpp
+          service/crash_safety_test.cpp service/request_properties_test.cpp
   DEPS pose_server pose_sim_client nlohmann_json::nlohmann_json)
 add_dependencies(pose_service_test pose)
+# The property test drives the rpc_requests harness's dispatch (fuzz/rpc_dispatch.hpp) with
+# the harness's seeds as its valid requests.
+target_include_directories(pose_service_test PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 target_compile_definitions(pose_service_test PRIVATE POSE_BINARY="$<TARGET_FILE:pose>"
+                           POSE_FUZZ_CORPUS="${PROJECT_SOURCE_DIR}/fuzz/corpus"
                            POSE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/service/data")
 
 # The Python client (Debian's python3-grpcio) against a `pose serve` it starts.
