@@ -36,6 +36,8 @@ endif()
 include(Ccache)
 include(Warnings)
 include(Dependencies)
+# Before the modules: their INSTALL_INTERFACE include paths read CMAKE_INSTALL_INCLUDEDIR.
+include(GNUInstallDirs)
 
 add_subdirectory(engine)
 add_subdirectory(proto)

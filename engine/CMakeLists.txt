@@ -47,10 +47,18 @@ pose_add_module(map
   PRIVATE_DEPS ZLIB::ZLIB)
 
 pose_add_module(raycast
-  SOURCES src/raycast/scan_inserter.cpp src/raycast/ray_queries.cpp
+  SOURCES src/raycast/scan_inserter.cpp src/raycast/ray_queries.cpp src/raycast/reference_queries.cpp
+          src/raycast/simd.cpp src/raycast/reach_cache.cpp src/raycast/internal/free_space_scalar.cpp
+          src/raycast/internal/free_space_avx2.cpp src/raycast/internal/free_space_avx512.cpp
+          src/raycast/bundle_walk.cpp src/raycast/internal/map_walk_avx512.cpp
           src/raycast/mesh_scene.cpp src/raycast/triangle_mesh.cpp
   PUBLIC_DEPS pose::map
   PRIVATE_DEPS TBB::tbb embree)
+# The SIMD walkers use function target attributes (the build stays portable x86-64); no
+# floating-point contraction, so that every lane does RayWalker's exact arithmetic.
+set_source_files_properties(src/raycast/internal/free_space_avx2.cpp src/raycast/internal/free_space_avx512.cpp
+  src/raycast/internal/map_walk_avx512.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+target_include_directories(pose_raycast PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
 pose_add_module(sensors
   SOURCES src/sensors/lidar_model.cpp src/sensors/omni_camera.cpp src/sensors/fusion.cpp
@@ -83,15 +91,21 @@ set_source_files_properties(src/sim/scene_loader.cpp PROPERTIES
 
 pose_add_module(planning
   SOURCES src/planning/tsp/cost_matrix.cpp src/planning/tsp/held_karp.cpp
-          src/planning/tsp/tour_search.cpp src/planning/tsp/tsp_solver.cpp
-          src/planning/tsp/tsplib.cpp
+          src/planning/tsp/symmetric_reduction.cpp src/planning/tsp/candidates.cpp
+          src/planning/tsp/one_tree.cpp src/planning/tsp/lin_kernighan.cpp src/planning/tsp/tsp_solver.cpp
+          src/planning/tsp/tsplib.cpp src/planning/tsp/tsp_corpus.cpp
           src/planning/traversability.cpp src/planning/path_search.cpp src/planning/exploration.cpp
           src/planning/semantic_viewpoints.cpp src/planning/exploration_planner.cpp
           src/planning/tour_costs.cpp src/planning/executor.cpp src/planning/arrival_posture.cpp
-          src/planning/posture.cpp
-          src/planning/candidate_table.cpp
+          src/planning/posture.cpp src/planning/candidate_table.cpp
+          src/planning/posture_rays.cpp src/planning/posture_cache.cpp src/planning/internal/posture_walk_avx2.cpp
+          src/planning/internal/posture_walk_avx512.cpp
   PUBLIC_DEPS pose::core pose::robot pose::map pose::raycast pose::semantic opencv_core
   PRIVATE_DEPS opencv_imgproc)
+target_include_directories(pose_planning PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/planning
+                                                 ${CMAKE_CURRENT_SOURCE_DIR}/src)
+set_source_files_properties(src/planning/internal/posture_walk_avx2.cpp src/planning/internal/posture_walk_avx512.cpp
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 
 pose_add_module(vlm
   SOURCES src/vlm/verdict.cpp src/vlm/providers.cpp src/vlm/offline_provider.cpp

@@ -9,12 +9,18 @@ function(pose_add_test name)
 endfunction()
 
 pose_add_test(pose_map_test
-  SOURCES map/occupancy_map_test.cpp map/map_snapshot_test.cpp
+  SOURCES map/occupancy_map_test.cpp map/map_snapshot_test.cpp map/block_summary_test.cpp
   DEPS pose::map)
 pose_add_test(pose_raycast_test
   SOURCES raycast/ray_walker_test.cpp raycast/scan_inserter_test.cpp
-          raycast/ray_queries_test.cpp raycast/mesh_scene_test.cpp
+          raycast/ray_queries_test.cpp raycast/mesh_scene_test.cpp raycast/block_walk_test.cpp
+          raycast/simd_paths_test.cpp
   DEPS pose::raycast pose::sim)
+# The kernels on a scene's map after a mission, on every SIMD path (raycast and planning).
+pose_add_test(pose_kernels_scene_test
+  SOURCES raycast/scene_parity_test.cpp
+  DEPS pose::sim pose::planning)
+target_compile_definitions(pose_kernels_scene_test PRIVATE POSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 pose_add_test(pose_octomap_peer_test
   SOURCES raycast/octomap_peer_test.cpp
   DEPS pose::sim pose_octomap_peer)
@@ -22,9 +28,17 @@ pose_add_test(pose_sensors_test
   SOURCES sensors/lidar_model_test.cpp sensors/omni_camera_test.cpp sensors/render_parity_test.cpp
   DEPS pose::sensors pose::sim pose::methods opencv_ccalib)
 pose_add_test(pose_planning_test
-  SOURCES planning/tsp_solver_test.cpp planning/tsplib_test.cpp planning/explore_test.cpp
-          planning/posture_test.cpp planning/arrival_posture_test.cpp planning/tour_costs_test.cpp
+  SOURCES planning/tsp_solver_test.cpp planning/tsplib_test.cpp planning/tsp_lk_test.cpp
+          planning/tsp_corpus_test.cpp planning/explore_test.cpp planning/posture_test.cpp
+          planning/arrival_posture_test.cpp planning/tour_costs_test.cpp planning/caches_test.cpp
   DEPS pose::planning)
+# The tour solver's private parts (reduction, candidates, LK moves) are tested white-box.
+# So are the tour solver's and the posture kernel's (its reach clip against the unclipped box).
+target_include_directories(pose_planning_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src/planning/tsp
+                           ${PROJECT_SOURCE_DIR}/engine/src/planning)
+target_compile_definitions(pose_planning_test PRIVATE
+                           POSE_TSP_CORPUS="${PROJECT_SOURCE_DIR}/bench/data/planner_tsp_corpus.txt"
+                           POSE_TSP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/planning/data")
 pose_add_test(pose_sim_test
   SOURCES sim/scene_test.cpp sim/mission_test.cpp
   DEPS pose::sim pose::methods nlohmann_json::nlohmann_json)

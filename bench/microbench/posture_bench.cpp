@@ -4,48 +4,19 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdlib>
 
-#include "pose/planning/posture.hpp"
-#include "pose/raycast/scan_inserter.hpp"
-#include "pose/sensors/lidar_model.hpp"
-#include "pose/sim/sim_world.hpp"
-#include "pose/sim/spot.hpp"
+#include "posture_fixture.hpp"
+#include "simd_env.hpp"
 
 namespace pose::bench {
 namespace {
 
-struct PostureFixture {
-  map::OccupancyMap map{map::OccupancyMapOptions{.resolution_m = 0.1}};
-  planning::PostureQuery query;
-  PostureFixture() {
-    const sim::SimWorld world = sim::buildWorld(sim::loadBuiltinScene("factory_a"));
-    const sim::SpotParams spot;
-    const sensors::LidarModel lidar;  // 64 × 1024
-    raycast::ScanInserter inserter({.max_range_m = 8.0});
-    for (double x : {6.0, 7.0, 8.0}) {
-      const robot::BodyState st{x, 2.0, kPi / 2, 0.0, 0.0};
-      const sensors::LidarScan scan = lidar.simulate(world.scene, sim::lidarPose(st, spot));
-      inserter.insert(scan.origin_W, scan.points_W, &map);
-    }
-    for (size_t i = 0; i < world.spec.objects.size(); ++i) {
-      if (world.spec.objects[i].name == "forklift_1") {
-        const AlignedBox3f b = world.object_meshes_W[i].bounds();
-        query.object_box_W = AlignedBox3d(b.min().cast<double>(), b.max().cast<double>());
-      }
-    }
-    const robot::BodyState at{7.0, 2.0, kPi / 2, 0.0, 0.0};
-    query.sensor_W = sim::lidarPose(at, spot).translation();
-    query.yaw_rad = kPi / 2;
-  }
-};
-
-const PostureFixture& fixture() {
-  static const PostureFixture f;
-  return f;
-}
-
-void BM_PostureGrid_Shared(benchmark::State& state) {
-  const PostureFixture& f = fixture();
+/// The grid on the SIMD path `path` ("" = the one this CPU picks, as in production).
+void postureShared(benchmark::State& state, const char* path) {
+  const PostureFixture& f = postureFixture();
+  const ForcedSimdPath forced(state, path);
+  if (!forced.ok()) return;
   const planning::PostureGridOptions o;
   size_t rays = 0, best = 0;
   for (auto _ : state) {
@@ -57,10 +28,25 @@ void BM_PostureGrid_Shared(benchmark::State& state) {
   state.counters["rays"] = static_cast<double>(rays);
   state.counters["G_best"] = static_cast<double>(best);
 }
-BENCHMARK(BM_PostureGrid_Shared)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(postureShared, default, "")->Name("BM_PostureGrid_Shared")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(postureShared, scalar, "scalar")->Name("BM_PostureGrid_Shared/scalar")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(postureShared, avx2, "avx2")->Name("BM_PostureGrid_Shared/avx2")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(postureShared, avx512, "avx512")->Name("BM_PostureGrid_Shared/avx512")->Unit(benchmark::kMillisecond);
+
+/// The shared-ray kernel before the two-level walk (each direction voxel by voxel through
+/// the map's hash table, unions by stamps): the before of the same run.
+void BM_PostureGrid_VoxelWalk(benchmark::State& state) {
+  const PostureFixture& f = postureFixture();
+  const planning::PostureGridOptions o;
+  for (auto _ : state) {
+    const auto g = planning::evaluatePostureGridVoxelWalk(f.map, f.query, o);
+    benchmark::DoNotOptimize(g);
+  }
+}
+BENCHMARK(BM_PostureGrid_VoxelWalk)->Unit(benchmark::kMillisecond);
 
 void BM_PostureGrid_PerPosture(benchmark::State& state) {
-  const PostureFixture& f = fixture();
+  const PostureFixture& f = postureFixture();
   const planning::PostureGridOptions o;
   size_t rays = 0;
   for (auto _ : state) {

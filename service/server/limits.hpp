@@ -41,8 +41,9 @@ struct ServiceLimits {
   /// of the kernel's lattice towards the box x ceil(range_m / resolution) x (1 + postures / 8)
   /// (--max-posture-work; like max-ray-steps, a few CPU-seconds).
   uint64_t max_posture_work = 250000000;
-  /// EvaluatePostureGrid: voxels of one candidate's inflated box within the sensor's reach
-  /// (--max-posture-box-voxels; 2 bytes each while it is evaluated).
+  /// EvaluatePostureGrid: voxels of one object's box grid, shared by its candidates: the
+  /// inflated box within the reach of their sensors (--max-posture-box-voxels; a 4-byte
+  /// posture mask each, plus the region's 1-byte codes, while it is evaluated).
   uint64_t max_posture_box_voxels = uint64_t{1} << 24;
   /// SolveTsp: nodes (--max-tsp-nodes; n^2 costs travel in the request).
   uint32_t max_tsp_nodes = 2000;

@@ -146,7 +146,6 @@ void checkPostureGridOnMap(const PostureGridQuery& q, const planning::PostureGri
   // about an eighth of a cast step per posture, measured).
   const double postures = static_cast<double>(o.pitches_rad.size() * o.rolls_rad.size());
   const double steps = stepsPerRay(o.range_m, m.resolution());
-  const double reach = o.range_m + m.resolution();
   double work = 0.0;
   map::VoxelKey key;
   for (size_t i = 0; i < q.queries.size(); ++i) {
@@ -154,15 +153,16 @@ void checkPostureGridOnMap(const PostureGridQuery& q, const planning::PostureGri
     const std::string where = "queries[" + std::to_string(i) + "]";
     if (!m.tryKeyOf(pq.sensor_W, &key)) throw InvalidArgument(where + ".sensor lies beyond the map's key range");
     work += static_cast<double>(planning::postureDirectionsBound(pq, o)) * steps * (1.0 + postures / 8.0);
-    // The kernel indexes the inflated box only within the sensor's reach.
-    const AlignedBox3d box(pq.object_box_W.min() - Vector3d::Constant(o.box_inflation_m),
-                           pq.object_box_W.max() + Vector3d::Constant(o.box_inflation_m));
-    const AlignedBox3d within = box.intersection(
-        AlignedBox3d(pq.sensor_W - Vector3d::Constant(reach), pq.sensor_W + Vector3d::Constant(reach)));
-    if (within.isEmpty()) continue;
-    const Vector3d cells = (within.sizes() / m.resolution()).array().ceil() + 1.0;
-    requireWithin(cells.prod(), static_cast<double>(limits.max_posture_box_voxels),
-                  where + ": the inflated object box within the sensor's reach holds (voxels)",
+  }
+  // The kernel indexes one box grid per object (the candidates with the same box), only
+  // within the reach of its candidates' sensors: the memory of the largest such grid.
+  for (const planning::PostureBoxGroup& g : planning::postureBoxGroups(m, q.queries, o)) {
+    const std::string where = "queries[" + std::to_string(g.queries.front()) + "]" +
+                              (g.queries.size() > 1 ? " (and " + std::to_string(g.queries.size() - 1) +
+                                                          " more with its object box)"
+                                                    : std::string());
+    requireWithin(g.voxels, static_cast<double>(limits.max_posture_box_voxels),
+                  where + ": the inflated object box within the sensors' reach holds (voxels)",
                   "max-posture-box-voxels");
   }
   requireWithin(work, static_cast<double>(limits.max_posture_work),

@@ -58,8 +58,9 @@ struct PostureGridQuery {
   planning::PostureGridOptions resolve(planning::PostureGridOptions base) const;
 };
 PostureGridQuery validatePostureGrid(const v1::PostureGridRequest& request, const ServiceLimits& limits);
-/// Candidates x postures x steps within max-posture-work, each candidate's box within reach
-/// at most max-posture-box-voxels, sensors inside the map's key range.
+/// Candidates x postures x steps within max-posture-work, each object's box grid (the box
+/// within its candidates' reach, planning::postureBoxGroups) at most max-posture-box-voxels,
+/// sensors inside the map's key range.
 void checkPostureGridOnMap(const PostureGridQuery& query, const planning::PostureGridOptions& options,
                            const map::OccupancyMap& map, const ServiceLimits& limits);
 

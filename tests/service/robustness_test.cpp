@@ -250,6 +250,18 @@ TEST(Limits, PostureGridWorkAndBoxVoxelsAreCheckedBeforeTheKernel) {
   RobotClient cv(tv.clientOptions());
   expectRpcError([&] { cv.evaluatePostureGrid(r); }, grpc::StatusCode::RESOURCE_EXHAUSTED,
                  "exceeds the limit max-posture-box-voxels = 1000");
+  // Candidates of one object share its box grid: ten sensors along 100 m of a +-1 km box,
+  // each within the default limit alone (its reach cube), hold a grid past it together.
+  TestServer td;
+  RobotClient cd(td.clientOptions());
+  v1::PostureGridRequest spread = postureOn(emptySnapshot(), cube(1e3));
+  for (int k = 1; k < 10; ++k) {
+    v1::PostureQuery* q = spread.add_queries();
+    *q = spread.queries(0);
+    *q->mutable_sensor() = wire::toWire(Vector3d(11.0 * k, 0, 0.7));
+  }
+  expectRpcError([&] { cd.evaluatePostureGrid(spread); }, grpc::StatusCode::RESOURCE_EXHAUSTED,
+                 "queries[0] (and 9 more with its object box): the inflated object box within the sensors' reach");
 }
 
 TEST(Regression, ImagesPastThePixelBudgetAreRefusedBeforeDecoding) {

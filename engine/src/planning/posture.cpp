@@ -1,6 +1,7 @@
 #include "pose/planning/posture.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -8,9 +9,12 @@
 #include "pose/core/rotation.hpp"
 #include "pose/raycast/ray_queries.hpp"
 #include "pose/raycast/ray_walker.hpp"
+#include "internal/posture_rays.hpp"
 
 namespace pose::planning {
 namespace {
+
+using internal::BoxIndex;
 
 void validate(const PostureGridOptions& o) {
   if (o.pitches_rad.empty() || o.rolls_rad.empty()) throw InvalidArgument("PostureGridOptions: empty posture grid");
@@ -31,45 +35,6 @@ bool clip(const Vector3d& o, const Vector3d& d, const AlignedBox3d& b, double t_
   *t1 = t_max;
   return raycast::clipRayToBox(o, d, b, t0, t1);
 }
-
-/// Most voxels one candidate's box may index (its dense per-voxel marks are 1-2 bytes each).
-constexpr size_t kMaxBoxVoxels = size_t{1} << 31;
-
-/// The inflated box as a dense voxel index space. Only the part within the sensor's reach
-/// is indexed: every voxel a ray visits has its centre within range + one voxel of the
-/// sensor, so the box is cut to that cube (a box much larger than the reach costs no more
-/// memory than the reach itself); rays are still clipped against the whole box, so the
-/// voxels counted are the same.
-struct BoxIndex {
-  map::VoxelKey lo, hi;
-  int nx = 0, ny = 0, nz = 0;
-  AlignedBox3d box_W;
-  bool valid = false;
-  BoxIndex(const map::OccupancyMap& map, const AlignedBox3d& box, const Vector3d& sensor_W, double range_m)
-      : box_W(box) {
-    if (!box.min().allFinite() || !box.max().allFinite()) {
-      throw InvalidArgument("evaluatePostureGrid: the inflated object box is not finite");
-    }
-    const Vector3d reach = Vector3d::Constant(range_m + map.resolution());
-    const AlignedBox3d within = box.intersection(AlignedBox3d(sensor_W - reach, sensor_W + reach));
-    valid = map.keyRangeOfBox(within, &lo, &hi);
-    if (!valid) return;
-    nx = hi.x() - lo.x() + 1;
-    ny = hi.y() - lo.y() + 1;
-    nz = hi.z() - lo.z() + 1;
-    if (size() > kMaxBoxVoxels) {
-      throw InvalidArgument("evaluatePostureGrid: the inflated object box holds " + std::to_string(size()) +
-                            " voxels within the sensor's reach (at most " + std::to_string(kMaxBoxVoxels) + ")");
-    }
-  }
-  size_t size() const { return static_cast<size_t>(nx) * static_cast<size_t>(ny) * static_cast<size_t>(nz); }
-  bool contains(const map::VoxelKey& k) const {
-    return (k.array() >= lo.array()).all() && (k.array() <= hi.array()).all();
-  }
-  uint32_t index(const map::VoxelKey& k) const {
-    return static_cast<uint32_t>(((k.z() - lo.z()) * ny + (k.y() - lo.y())) * nx + (k.x() - lo.x()));
-  }
-};
 
 /// The world direction lattice restricted to an angular window around the box.
 struct Lattice {
@@ -112,18 +77,29 @@ struct LatticeWindow {
   size_t size() const { return static_cast<size_t>(k_hi - k_lo + 1) * static_cast<size_t>(2 * j_max + 1); }
 };
 
-/// Lattice directions (az = k·step, el = j·step) that can reach the box from `origin`.
-std::vector<Vector3d> latticeTowards(const Vector3d& origin, const AlignedBox3d& box, const PostureGridOptions& o) {
+/// Lattice directions (az = k·step, el = j·step) that can reach the box from `origin`, with
+/// their lattice cells and the parameter where each leaves the box (or ρ_max).
+internal::LatticeRays latticeTowards(const Vector3d& origin, const AlignedBox3d& box, const PostureGridOptions& o) {
   const LatticeWindow w(origin, box, o);
-  std::vector<Vector3d> out;
+  const int j_max = w.j_max;
+  std::vector<double> cos_el, sin_el;  // per elevation row, computed once
+  for (int j = -j_max; j <= j_max; ++j) {
+    const double el = j * o.elevation_step_rad;
+    cos_el.push_back(std::cos(el));
+    sin_el.push_back(std::sin(el));
+  }
+  internal::LatticeRays out{{}, {}, {}, o.azimuth_step_rad, o.elevation_step_rad};
   for (int k = w.k_lo; k <= w.k_hi; ++k) {
     const double az = k * o.azimuth_step_rad;
     const double ca = std::cos(az), sa = std::sin(az);
-    for (int j = -w.j_max; j <= w.j_max; ++j) {
-      const double el = j * o.elevation_step_rad;
-      const Vector3d d(std::cos(el) * ca, std::cos(el) * sa, std::sin(el));
+    for (int j = -j_max; j <= j_max; ++j) {
+      const size_t row = static_cast<size_t>(j + j_max);
+      const Vector3d d(cos_el[row] * ca, cos_el[row] * sa, sin_el[row]);
       double t0, t1;
-      if (clip(origin, d, box, o.range_m, &t0, &t1)) out.push_back(d);
+      if (!clip(origin, d, box, o.range_m, &t0, &t1)) continue;
+      out.dirs.push_back(d);
+      out.cells.emplace_back(k, j);
+      out.exit_t.push_back(t1);
     }
   }
   return out;
@@ -181,51 +157,174 @@ AlignedBox3d inflated(const AlignedBox3d& b, double m) {
 
 }  // namespace
 
+namespace {
+
+/// Bit p of each direction's mask: the direction lies in posture p's band (postures
+/// [first, first + 32)).
+std::vector<uint32_t> bandMasks(const std::vector<Vector3d>& dirs, const std::vector<Vector3d>& axes, size_t first,
+                                double sin_fov) {
+  std::vector<uint32_t> masks(dirs.size(), 0);
+  const size_t last = std::min(axes.size(), first + 32);
+  for (size_t r = 0; r < dirs.size(); ++r) {
+    for (size_t p = first; p < last; ++p) {
+      if (!(std::abs(dirs[r].dot(axes[p])) > sin_fov)) masks[r] |= uint32_t{1} << (p - first);  // as the reference
+    }
+  }
+  return masks;
+}
+
+}  // namespace
+
+namespace internal {
+namespace {
+
+/// For each bit position, how many of the masks have it set. Four bits of each counter live
+/// in a nibble of an accumulator word (a table spreads a mask byte over 8 nibbles), flushed
+/// before a nibble can overflow: a few operations per mask instead of one per bit.
+std::array<size_t, 32> countBits(const std::vector<uint32_t>& masks) {
+  static const std::array<uint32_t, 256> spread = [] {
+    std::array<uint32_t, 256> t{};
+    for (uint32_t b = 0; b < 256; ++b)
+      for (int i = 0; i < 8; ++i) t[b] |= ((b >> i) & 1u) << (4 * i);
+    return t;
+  }();
+  std::array<size_t, 32> counts{};
+  uint32_t acc[4] = {0, 0, 0, 0};
+  auto flush = [&] {
+    for (int byte = 0; byte < 4; ++byte) {
+      for (int i = 0; i < 8; ++i) counts[static_cast<size_t>(8 * byte + i)] += (acc[byte] >> (4 * i)) & 15u;
+      acc[byte] = 0;
+    }
+  };
+  size_t pending = 0;
+  for (uint32_t m : masks) {
+    for (int byte = 0; byte < 4; ++byte) acc[byte] += spread[(m >> (8 * byte)) & 255u];
+    if (++pending == 15) {  // a nibble holds up to 15
+      flush();
+      pending = 0;
+    }
+  }
+  flush();
+  return counts;
+}
+
+}  // namespace
+
+PostureGains evaluateInRegion(const map::OccupancyMap& map, const PostureRegion& region, const PostureQuery& q,
+                              const BoxIndex& box, const PostureGridOptions& o) {
+  PostureGains g;
+  g.gains.assign(o.pitches_rad.size() * o.rolls_rad.size(), 0);
+  if (box.valid) {
+    // Each direction is walked once; a box voxel's mask collects the postures whose band
+    // holds a direction that reaches it, so G(p) = the voxels with bit p.
+    const LatticeRays rays = latticeTowards(q.sensor_W, box.box_W, o);
+    g.rays_cast = rays.dirs.size();
+    const std::vector<Vector3d> axes = bandAxes(q, o);
+    const double sin_fov = std::sin(o.half_fov_rad);
+    std::vector<uint32_t> voxel_masks;
+    for (size_t first = 0; first < axes.size(); first += 32) {
+      const std::vector<uint32_t> masks = bandMasks(rays.dirs, axes, first, sin_fov);
+      castPostureRays(map, region, q.sensor_W, rays, masks, box, &voxel_masks);
+      const std::array<size_t, 32> counts = countBits(voxel_masks);
+      for (size_t p = 0; p < std::min<size_t>(32, axes.size() - first); ++p) g.gains[first + p] = counts[p];
+    }
+  }
+  finish(&g, o);
+  return g;
+}
+
+AlignedBox3d postureReachedPart(const map::OccupancyMap& map, std::span<const PostureQuery> queries,
+                                std::span<const size_t> group, const PostureGridOptions& o) {
+  const PostureQuery& first = queries[group.front()];
+  if (first.object_box_W.isEmpty()) throw InvalidArgument("evaluatePostureGrid: empty object box");
+  const AlignedBox3d box = inflated(first.object_box_W, o.box_inflation_m);
+  if (!box.min().allFinite() || !box.max().allFinite()) {
+    throw InvalidArgument("evaluatePostureGrid: the inflated object box is not finite");
+  }
+  const Vector3d reach = Vector3d::Constant(o.range_m + map.resolution());
+  AlignedBox3d part;  // empty
+  for (size_t j : group) {
+    const Vector3d& s = queries[j].sensor_W;
+    requireSensorInRange(map, s);
+    const AlignedBox3d within = box.intersection(AlignedBox3d(s - reach, s + reach));
+    if (!within.isEmpty()) part.extend(within);
+  }
+  return part;
+}
+
+BoxIndex postureBox(const map::OccupancyMap& map, std::span<const PostureQuery> queries,
+                    std::span<const size_t> group, const PostureGridOptions& o) {
+  const AlignedBox3d part = postureReachedPart(map, queries, group, o);
+  return BoxIndex(map, inflated(queries[group.front()].object_box_W, o.box_inflation_m), part);
+}
+
+BoxIndex postureBox(const map::OccupancyMap& map, const PostureQuery& q, const PostureGridOptions& o) {
+  const size_t only = 0;
+  return postureBox(map, {&q, 1}, {&only, 1}, o);
+}
+
+}  // namespace internal
+
+namespace {
+
+/// The groups of queries with the same object box (each query's first occurrence starts
+/// one), in order.
+std::vector<std::vector<size_t>> groupsByBox(std::span<const PostureQuery> queries) {
+  std::vector<std::vector<size_t>> groups;
+  std::vector<uint8_t> done(queries.size(), 0);
+  for (size_t i = 0; i < queries.size(); ++i) {
+    if (done[i] != 0) continue;
+    std::vector<size_t>& group = groups.emplace_back(1, i);
+    done[i] = 1;
+    const AlignedBox3d& bi = queries[i].object_box_W;
+    for (size_t j = i + 1; j < queries.size(); ++j) {
+      const AlignedBox3d& bj = queries[j].object_box_W;
+      if (done[j] != 0 || bj.min() != bi.min() || bj.max() != bi.max()) continue;
+      done[j] = 1;
+      group.push_back(j);
+    }
+  }
+  return groups;
+}
+
+}  // namespace
+
 std::vector<PostureGains> evaluatePostureGrid(const map::OccupancyMap& map, std::span<const PostureQuery> queries,
                                               const PostureGridOptions& o) {
   validate(o);
-  const double sin_fov = std::sin(o.half_fov_rad);
-  std::vector<PostureGains> out;
-  map::OccupancyMap::ConstAccessor acc(map);
-  std::vector<uint32_t> voxels;  // all rays' box voxels, concatenated
-  std::vector<uint32_t> offsets;
-  std::vector<uint16_t> stamp;
-  for (const PostureQuery& q : queries) {
-    if (q.object_box_W.isEmpty()) throw InvalidArgument("evaluatePostureGrid: empty object box");
-    requireSensorInRange(map, q.sensor_W);
-    const BoxIndex box(map, inflated(q.object_box_W, o.box_inflation_m), q.sensor_W, o.range_m);
-    PostureGains g;
-    g.gains.assign(o.pitches_rad.size() * o.rolls_rad.size(), 0);
+  std::vector<PostureGains> out(queries.size());
+  for (const std::vector<size_t>& group : groupsByBox(queries)) {
+    // The candidates of one object share its inflated box (within their reach) and one
+    // region grid over all of their walks.
+    const internal::BoxIndex box = internal::postureBox(map, queries, group, o);
+    internal::PostureRegion region;
     if (box.valid) {
-      // Cast each direction once.
-      const std::vector<Vector3d> dirs = latticeTowards(q.sensor_W, box.box_W, o);
-      voxels.clear();
-      offsets.assign(1, 0);
-      for (const Vector3d& d : dirs) {
-        castIntoBox(map, acc, q.sensor_W, d, box, o.range_m, &voxels);
-        offsets.push_back(static_cast<uint32_t>(voxels.size()));
+      map::VoxelKey lo, hi;
+      for (size_t k = 0; k < group.size(); ++k) {
+        map::VoxelKey a, b;
+        internal::postureWalkKeys(box, map.keyOf(queries[group[k]].sensor_W), &a, &b);
+        lo = k == 0 ? a : lo.cwiseMin(a);
+        hi = k == 0 ? b : hi.cwiseMax(b);
       }
-      g.rays_cast = dirs.size();
-      // Each posture counts the union over the directions inside its band.
-      stamp.assign(box.size(), 0);
-      const std::vector<Vector3d> axes = bandAxes(q, o);
-      for (size_t p = 0; p < axes.size(); ++p) {
-        const auto tag = static_cast<uint16_t>(p + 1);
-        size_t count = 0;
-        for (size_t r = 0; r < dirs.size(); ++r) {
-          if (std::abs(dirs[r].dot(axes[p])) > sin_fov) continue;
-          for (uint32_t k = offsets[r]; k < offsets[r + 1]; ++k) {
-            uint16_t& s = stamp[voxels[k]];
-            if (s != tag) {
-              s = tag;
-              ++count;
-            }
-          }
-        }
-        g.gains[p] = count;
-      }
+      internal::buildPostureRegion(map, box, lo, hi, &region);
     }
-    finish(&g, o);
+    for (size_t j : group) out[j] = internal::evaluateInRegion(map, region, queries[j], box, o);
+  }
+  return out;
+}
+
+std::vector<PostureBoxGroup> postureBoxGroups(const map::OccupancyMap& map, std::span<const PostureQuery> queries,
+                                              const PostureGridOptions& o) {
+  validate(o);
+  std::vector<PostureBoxGroup> out;
+  for (std::vector<size_t>& group : groupsByBox(queries)) {
+    const AlignedBox3d part = internal::postureReachedPart(map, queries, group, o);
+    PostureBoxGroup g;
+    g.queries = std::move(group);
+    map::VoxelKey lo, hi;
+    if (!part.isEmpty() && map.keyRangeOfBox(part, &lo, &hi)) {
+      g.voxels = ((hi.cast<double>() - lo.cast<double>()).array() + 1.0).prod();
+    }
     out.push_back(std::move(g));
   }
   return out;
@@ -236,18 +335,55 @@ size_t postureDirectionsBound(const PostureQuery& q, const PostureGridOptions& o
   return LatticeWindow(q.sensor_W, inflated(q.object_box_W, o.box_inflation_m), o).size();
 }
 
-PostureGains evaluatePostureGridReference(const map::OccupancyMap& map, const PostureQuery& q,
+PostureGains evaluatePostureGridVoxelWalk(const map::OccupancyMap& map, const PostureQuery& q,
                                           const PostureGridOptions& o) {
   validate(o);
   const double sin_fov = std::sin(o.half_fov_rad);
-  if (q.object_box_W.isEmpty()) throw InvalidArgument("evaluatePostureGrid: empty object box");
-  requireSensorInRange(map, q.sensor_W);
-  const BoxIndex box(map, inflated(q.object_box_W, o.box_inflation_m), q.sensor_W, o.range_m);
+  const BoxIndex box = internal::postureBox(map, q, o);
   PostureGains g;
   g.gains.assign(o.pitches_rad.size() * o.rolls_rad.size(), 0);
   if (box.valid) {
     map::OccupancyMap::ConstAccessor acc(map);
-    const std::vector<Vector3d> dirs = latticeTowards(q.sensor_W, box.box_W, o);
+    const std::vector<Vector3d> dirs = latticeTowards(q.sensor_W, box.box_W, o).dirs;
+    std::vector<uint32_t> voxels;  // all rays' box voxels, concatenated
+    std::vector<uint32_t> offsets(1, 0);
+    for (const Vector3d& d : dirs) {
+      castIntoBox(map, acc, q.sensor_W, d, box, o.range_m, &voxels);
+      offsets.push_back(static_cast<uint32_t>(voxels.size()));
+    }
+    g.rays_cast = dirs.size();
+    std::vector<uint16_t> stamp(box.size(), 0);
+    const std::vector<Vector3d> axes = bandAxes(q, o);
+    for (size_t p = 0; p < axes.size(); ++p) {
+      const auto tag = static_cast<uint16_t>(p + 1);
+      size_t count = 0;
+      for (size_t r = 0; r < dirs.size(); ++r) {
+        if (std::abs(dirs[r].dot(axes[p])) > sin_fov) continue;
+        for (uint32_t k = offsets[r]; k < offsets[r + 1]; ++k) {
+          uint16_t& s = stamp[voxels[k]];
+          if (s != tag) {
+            s = tag;
+            ++count;
+          }
+        }
+      }
+      g.gains[p] = count;
+    }
+  }
+  finish(&g, o);
+  return g;
+}
+
+PostureGains evaluatePostureGridReference(const map::OccupancyMap& map, const PostureQuery& q,
+                                          const PostureGridOptions& o) {
+  validate(o);
+  const double sin_fov = std::sin(o.half_fov_rad);
+  const BoxIndex box = internal::postureBox(map, q, o);
+  PostureGains g;
+  g.gains.assign(o.pitches_rad.size() * o.rolls_rad.size(), 0);
+  if (box.valid) {
+    map::OccupancyMap::ConstAccessor acc(map);
+    const std::vector<Vector3d> dirs = latticeTowards(q.sensor_W, box.box_W, o).dirs;
     const std::vector<Vector3d> axes = bandAxes(q, o);
     std::vector<uint8_t> seen(box.size());
     std::vector<uint32_t> ray;

@@ -51,12 +51,27 @@ struct PostureGains {
 };
 
 /// Evaluates the whole Θ × Φ grid for each query (the EvaluatePostureGrid RPC's kernel).
-/// Memory is bounded by the sensor's reach, not by the box: only the part of the inflated
-/// box within range_m (+ one voxel) of the sensor is indexed. Throws InvalidArgument for an
-/// empty grid, a non-positive step or range, a half FOV outside (0, π/2], an empty or
-/// non-finite box, a sensor beyond the map's key range, or more than 2^31 box voxels within
-/// reach.
+/// Queries with the same object box form a group sharing one box grid. Memory is bounded by
+/// the sensors' reach, not by the box: only the part of the inflated box within range_m
+/// (+ one voxel) of one of the group's sensors is indexed (postureBoxGroups). Throws
+/// InvalidArgument for an empty grid, a non-positive step or range, a half FOV outside
+/// (0, π/2], an empty or non-finite box, a sensor beyond the map's key range, or more than
+/// 2^31 box voxels within a group's reach.
 std::vector<PostureGains> evaluatePostureGrid(const map::OccupancyMap& map, std::span<const PostureQuery> queries,
+                                              const PostureGridOptions& options);
+
+/// One group of evaluatePostureGrid: the queries with the same object box (indices, in
+/// order) and the voxels of the box grid they share (the inflated box within the bounding
+/// box of the parts within each sensor's reach; 4 bytes of masks each while evaluated).
+struct PostureBoxGroup {
+  std::vector<size_t> queries;
+  double voxels = 0.0;  ///< may exceed what the kernel accepts (a double: no overflow)
+};
+
+/// The groups evaluatePostureGrid forms, before any work (the planning server's memory
+/// limit). Throws like evaluatePostureGrid for bad options, an empty or non-finite box, or
+/// a sensor beyond the map's key range; never for the voxel count.
+std::vector<PostureBoxGroup> postureBoxGroups(const map::OccupancyMap& map, std::span<const PostureQuery> queries,
                                               const PostureGridOptions& options);
 
 /// The directions evaluatePostureGrid considers for one query (the lattice window towards
@@ -64,6 +79,12 @@ std::vector<PostureGains> evaluatePostureGrid(const map::OccupancyMap& map, std:
 /// before any work (the planning server's work budget). Throws like evaluatePostureGrid
 /// for bad options.
 size_t postureDirectionsBound(const PostureQuery& query, const PostureGridOptions& options);
+
+/// The shared-ray kernel as it was before the two-level walk: each direction walked voxel by
+/// voxel through the map, per-posture unions by stamps. Same result; the benchmark's
+/// before/after peer.
+PostureGains evaluatePostureGridVoxelWalk(const map::OccupancyMap& map, const PostureQuery& query,
+                                          const PostureGridOptions& options);
 
 /// Reference: casts every posture's directions separately (same lattice, same band test),
 /// no sharing. For tests and the speed-up benchmark.
