@@ -33,7 +33,9 @@ pose_add_test(pose_planning_test
           planning/arrival_posture_test.cpp planning/tour_costs_test.cpp planning/caches_test.cpp
   DEPS pose::planning)
 # The tour solver's private parts (reduction, candidates, LK moves) are tested white-box.
-target_include_directories(pose_planning_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src/planning/tsp)
+# So are the tour solver's and the posture kernel's (its reach clip against the unclipped box).
+target_include_directories(pose_planning_test PRIVATE ${PROJECT_SOURCE_DIR}/engine/src/planning/tsp
+                           ${PROJECT_SOURCE_DIR}/engine/src/planning)
 target_compile_definitions(pose_planning_test PRIVATE
                            POSE_TSP_CORPUS="${PROJECT_SOURCE_DIR}/bench/data/planner_tsp_corpus.txt"
                            POSE_TSP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/planning/data")
@@ -108,10 +110,15 @@ set_tests_properties(record_report_data PROPERTIES FIXTURES_REQUIRED pose_record
 # The planning service: every RPC on loopback, missions through the server, restart.
 pose_add_test(pose_service_test
   SOURCES service/service_rpc_test.cpp service/service_mission_test.cpp service/wire_fuzz_test.cpp
-          service/arrival_test.cpp service/service_recording_test.cpp
+          service/arrival_test.cpp service/service_recording_test.cpp service/robustness_test.cpp
+          service/crash_safety_test.cpp service/request_properties_test.cpp
   DEPS pose_server pose_sim_client nlohmann_json::nlohmann_json)
 add_dependencies(pose_service_test pose)
+# The property test drives the rpc_requests harness's dispatch (fuzz/rpc_dispatch.hpp) with
+# the harness's seeds as its valid requests.
+target_include_directories(pose_service_test PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 target_compile_definitions(pose_service_test PRIVATE POSE_BINARY="$<TARGET_FILE:pose>"
+                           POSE_FUZZ_CORPUS="${PROJECT_SOURCE_DIR}/fuzz/corpus"
                            POSE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/service/data")
 
 # The Python client (Debian's python3-grpcio) against a `pose serve` it starts.

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <string>
 #include <random>
 
@@ -12,6 +13,7 @@
 #include "pose/planning/candidate_table.hpp"
 #include "pose/planning/posture.hpp"
 #include "pose/raycast/simd.hpp"
+#include "internal/posture_rays.hpp"  // white-box: the kernel without its reach clip
 
 namespace pose::planning {
 namespace {
@@ -40,6 +42,43 @@ map::OccupancyMap randomMap(uint32_t seed, const AlignedBox3d& region, double p_
 
 Vector3d bandAxis(double yaw, double pitch, double roll) { return rotationYawPitchRoll(yaw, pitch, roll) * Vector3d::UnitZ(); }
 
+/// The kernel as #16 made it, before the reach clip: one group's whole inflated box
+/// indexed, from the same internal pieces evaluatePostureGrid is made of.
+std::vector<PostureGains> evaluateUnclipped(const map::OccupancyMap& m, std::span<const PostureQuery> group,
+                                            const PostureGridOptions& o) {
+  const AlignedBox3d box(group[0].object_box_W.min() - Vector3d::Constant(o.box_inflation_m),
+                         group[0].object_box_W.max() + Vector3d::Constant(o.box_inflation_m));
+  const internal::BoxIndex index(m, box, box);
+  internal::PostureRegion region;
+  if (index.valid) {
+    map::VoxelKey lo, hi;
+    for (size_t k = 0; k < group.size(); ++k) {
+      map::VoxelKey a, b;
+      internal::postureWalkKeys(index, m.keyOf(group[k].sensor_W), &a, &b);
+      lo = k == 0 ? a : lo.cwiseMin(a);
+      hi = k == 0 ? b : hi.cwiseMax(b);
+    }
+    internal::buildPostureRegion(m, index, lo, hi, &region);
+  }
+  std::vector<PostureGains> out;
+  for (const PostureQuery& q : group) out.push_back(internal::evaluateInRegion(m, region, q, index, o));
+  return out;
+}
+
+AlignedBox3d inflatedBox(const AlignedBox3d& b, const PostureGridOptions& o) {
+  return AlignedBox3d(b.min() - Vector3d::Constant(o.box_inflation_m), b.max() + Vector3d::Constant(o.box_inflation_m));
+}
+
+void expectSameGains(const PostureGains& a, const PostureGains& b) {
+  EXPECT_EQ(a.gains, b.gains);
+  EXPECT_EQ(a.level_gain, b.level_gain);
+  EXPECT_EQ(a.best, b.best);
+  EXPECT_EQ(a.adopt, b.adopt);
+  EXPECT_EQ(a.pitch_rad, b.pitch_rad);
+  EXPECT_EQ(a.roll_rad, b.roll_rad);
+  EXPECT_EQ(a.rays_cast, b.rays_cast);
+}
+
 }  // namespace
 
 TEST(PostureGrid, SharedRaysGiveTheReferenceCountsOnEverySimdPath) {
@@ -47,17 +86,19 @@ TEST(PostureGrid, SharedRaysGiveTheReferenceCountsOnEverySimdPath) {
   for (uint32_t seed = 1; seed <= 4; ++seed) {
     const map::OccupancyMap m =
         randomMap(seed, AlignedBox3d(Vector3d(0.5, -3, 0), Vector3d(7.5, 3, 5)), 0.01, 0.5);
-    // Two candidates of the object (they share its box and region grid), one from inside
-    // the inflated box's footprint.
+    // Three candidates of the object (they share its box and region grid), one from inside
+    // the inflated box's footprint, one below the box (its walks start at a negative box
+    // row: the AVX-512 walk once indexed 2^32 · nx past the box there and crashed).
     const std::vector<PostureQuery> qs = {{Vector3d(0.0, 0.2 * seed - 0.5, 0.7), 0.05 * seed, object},
-                                          {Vector3d(3.7, 0.3 * seed - 0.6, 0.7), -0.5 * seed, object}};
+                                          {Vector3d(3.7, 0.3 * seed - 0.6, 0.7), -0.5 * seed, object},
+                                          {Vector3d(2.5, 0.1 * seed, -1.0), 0.3 * seed, object}};
     PostureGridOptions o;
     for (raycast::SimdPath p : {raycast::SimdPath::kScalar, raycast::SimdPath::kAvx2, raycast::SimdPath::kAvx512}) {
       if (!raycast::cpuSupports(p)) continue;  // a CPU without it runs the others
       const std::string path = raycast::simdPathName(p);
       setenv("POSE_SIMD", path.c_str(), 1);
       const std::vector<PostureGains> fast = evaluatePostureGrid(m, qs, o);
-      ASSERT_EQ(fast.size(), 2u);
+      ASSERT_EQ(fast.size(), qs.size());
       for (size_t i = 0; i < qs.size(); ++i) {
         const PostureGains ref = evaluatePostureGridReference(m, qs[i], o);
         EXPECT_EQ(fast[i].gains, ref.gains) << "seed " << seed << " candidate " << i << " path " << path;
@@ -131,6 +172,84 @@ TEST(PostureGrid, ATallObjectIsWorthANoseUpTiltAKnownOneNone) {
   EXPECT_EQ(k.pitch_rad, 0.0);
   EXPECT_EQ(k.roll_rad, 0.0);
   for (size_t v : k.gains) EXPECT_EQ(v, 0u);
+}
+
+TEST(PostureGrid, ABoxBeyondTheReachCostsNoMoreThanTheReach) {
+  // A box of +-10 km around the sensor once sized the kernel's marks by the box (crashed or
+  // threw bad_alloc); only the part within reach is indexed, so it answers what a box just
+  // enclosing the reach does (the same lattice, every ray cut at the range).
+  const map::OccupancyMap m = randomMap(11, AlignedBox3d(Vector3d(-4, -4, 0), Vector3d(4, 4, 3)), 0.01, 0.4);
+  const Vector3d sensor(0.3, -0.2, 0.7);
+  PostureQuery huge{sensor, 0.4, AlignedBox3d(Vector3d::Constant(-1e4), Vector3d::Constant(1e4))};
+  PostureQuery enclosing{sensor, 0.4, AlignedBox3d(Vector3d::Constant(-20), Vector3d::Constant(20))};
+  PostureGridOptions coarse;  // a sparser lattice keeps the all-round reference quick
+  coarse.azimuth_step_rad *= 4;
+  coarse.elevation_step_rad *= 4;
+  const PostureGains a = evaluatePostureGrid(m, {&huge, 1}, coarse)[0];
+  const PostureGains b = evaluatePostureGrid(m, {&enclosing, 1}, coarse)[0];
+  EXPECT_EQ(a.gains, b.gains);
+  EXPECT_GT(a.level_gain, 0u);
+  EXPECT_EQ(evaluatePostureGridReference(m, huge, coarse).gains, a.gains);
+  EXPECT_EQ(postureDirectionsBound(huge, coarse), postureDirectionsBound(enclosing, coarse));
+  // A half field of view of 90 degrees (the band is the whole sphere) is allowed.
+  PostureGridOptions wide = coarse;
+  wide.half_fov_rad = kPi / 2;
+  const PostureGains w = evaluatePostureGrid(m, {&enclosing, 1}, wide)[0];
+  for (size_t v : w.gains) EXPECT_EQ(v, w.gains[0]) << "every posture sees the whole sphere";
+  // A box that is not finite, or a sensor beyond the key range, is refused.
+  PostureQuery infinite = enclosing;
+  infinite.object_box_W.max().x() = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(evaluatePostureGrid(m, {&infinite, 1}, {}), InvalidArgument);
+  PostureQuery far = enclosing;
+  far.sensor_W.x() = 1e7;
+  EXPECT_THROW(evaluatePostureGrid(m, {&far, 1}, {}), InvalidArgument);
+}
+
+TEST(PostureGrid, TheReachClipChangesNoCountAndAGroupSharesItsSensorsReach) {
+  // Boxes within, across and far beyond the reach of one to three sensors per object: the
+  // clipped kernel answers exactly what the whole box indexed does.
+  PostureGridOptions o;
+  o.range_m = 3.0;
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const map::OccupancyMap m = randomMap(29, AlignedBox3d(Vector3d(-6, -6, -1), Vector3d(6, 6, 4)), 0.01, 0.45);
+  size_t clipped_boxes = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const Vector3d c(-4 + 8 * u(rng), -4 + 8 * u(rng), 1.5 * u(rng));
+    const Vector3d half(0.2 + (trial % 3 == 0 ? 5.0 : 1.5) * u(rng), 0.2 + 3.0 * u(rng), 0.2 + 2.0 * u(rng));
+    const AlignedBox3d object(c - half, c + half);
+    std::vector<PostureQuery> group;
+    const int sensors = 1 + trial % 3;
+    for (int s = 0; s < sensors; ++s) {
+      group.push_back({Vector3d(-5 + 10 * u(rng), -5 + 10 * u(rng), 0.3 + u(rng)), 6.28 * u(rng), object});
+    }
+    const std::vector<PostureGains> got = evaluatePostureGrid(m, group, o), want = evaluateUnclipped(m, group, o);
+    for (size_t k = 0; k < group.size(); ++k) {
+      SCOPED_TRACE("trial " + std::to_string(trial) + " sensor " + std::to_string(k));
+      expectSameGains(got[k], want[k]);
+      expectSameGains(evaluatePostureGrid(m, {&group[k], 1}, o)[0], want[k]);  // alone: its own reach
+    }
+    const std::vector<PostureBoxGroup> groups = postureBoxGroups(m, group, o);
+    ASSERT_EQ(groups.size(), 1u);
+    EXPECT_EQ(groups[0].queries.size(), group.size());
+    const internal::BoxIndex whole(m, inflatedBox(object, o), inflatedBox(object, o));
+    EXPECT_LE(groups[0].voxels, static_cast<double>(whole.size()));
+    clipped_boxes += groups[0].voxels < static_cast<double>(whole.size()) ? 1 : 0;
+  }
+  EXPECT_GE(clipped_boxes, 4u) << "the trials must exercise the clip";
+  // One huge box, two candidates 40 m apart: the group's grid is the union of two reach
+  // cubes' parts (not the box), each candidate answers as alone.
+  const double reach = o.range_m + m.resolution();
+  const AlignedBox3d huge(Vector3d::Constant(-1e6), Vector3d::Constant(1e6));
+  const std::vector<PostureQuery> apart = {{Vector3d(0.5, 0.2, 0.7), 0.3, huge}, {Vector3d(40.5, 0.2, 0.7), 1.1, huge}};
+  const std::vector<PostureBoxGroup> g = postureBoxGroups(m, apart, o);
+  ASSERT_EQ(g.size(), 1u);
+  const double cells = 2 * reach / m.resolution();
+  EXPECT_LE(g[0].voxels, (cells + 40.0 / m.resolution() + 2) * (cells + 2) * (cells + 2));
+  EXPECT_GE(g[0].voxels, (cells + 40.0 / m.resolution() - 2) * (cells - 2) * (cells - 2));
+  const std::vector<PostureGains> both = evaluatePostureGrid(m, apart, o);
+  for (size_t k = 0; k < apart.size(); ++k) expectSameGains(both[k], evaluatePostureGrid(m, {&apart[k], 1}, o)[0]);
+  EXPECT_GT(both[0].level_gain, 0u);
 }
 
 TEST(PostureGrid, BadOptionsAreRefused) {

@@ -199,6 +199,35 @@ TEST(TspSolver, AnytimeWithAZeroDeadline) {
   EXPECT_EQ(r.iterations, 0);  // one local search, no kicks
 }
 
+TEST(TspSolver, StopsWhenAsked) {
+  std::mt19937_64 rng(19);
+  const CostMatrix c = randomEuclidean(300, rng);
+  TspOptions o{.time_limit_ms = std::numeric_limits<double>::infinity(), .max_iterations = 1000000};
+  // A caller gone from the start: no ascent steps, the first descent cut, no kicks.
+  int asked = 0;
+  o.should_stop = [&asked] { return ++asked > 0; };
+  const TspResult gone = solveTsp(c, TourEnds::closed(0), o);
+  EXPECT_EQ(gone.iterations, 0);
+  EXPECT_LE(asked, 3) << "asked once in the ascent, the descent and the kick loop";
+  expectValidOrder(gone.order, 300, TourEnds::closed(0));
+  // A caller gone after a while: the million-kick budget is abandoned with a valid tour.
+  asked = 0;
+  o.should_stop = [&asked] { return ++asked > 100; };
+  const TspResult later = solveTsp(c, TourEnds::openFrom(0), o);
+  EXPECT_GT(later.iterations, 0);
+  EXPECT_LT(later.iterations, 100);
+  EXPECT_LE(asked, 102) << "once more after a descent it cut";
+  expectValidOrder(later.order, 300, TourEnds::openFrom(0));
+  EXPECT_NEAR(later.cost, tourCost(c, later.order, TourKind::kOpenFreeEnd), 1e-9);
+  // A should_stop that never fires changes nothing: the fixed-iteration run stays the same.
+  TspOptions plain{.time_limit_ms = std::numeric_limits<double>::infinity(), .max_iterations = 40};
+  TspOptions asking = plain;
+  asking.should_stop = [] { return false; };
+  const TspResult a = solveTsp(c, TourEnds::closed(0), plain), b = solveTsp(c, TourEnds::closed(0), asking);
+  EXPECT_EQ(a.order, b.order);
+  EXPECT_EQ(a.iterations, b.iterations);
+}
+
 TEST(TspSolver, TrivialSizes) {
   EXPECT_TRUE(solveTsp(CostMatrix(0, {}), TourEnds::closed(0)).order.empty());
   const TspResult one = solveTsp(CostMatrix(1, {0.0}), TourEnds::openFrom(0));

@@ -22,8 +22,11 @@ void validate(const PostureGridOptions& o) {
   requireArgument(o.elevation_step_rad > 0, "PostureGridOptions", "elevation_step_rad", o.elevation_step_rad,
                   "must be > 0");
   requireArgument(o.range_m > 0, "PostureGridOptions", "range_m", o.range_m, "must be > 0");
-  requireArgument(o.half_fov_rad > 0 && o.half_fov_rad < kPi / 2, "PostureGridOptions", "half_fov_rad",
-                  o.half_fov_rad, "must lie in (0, pi/2)");
+  requireArgument(o.half_fov_rad > 0 && o.half_fov_rad <= kPi / 2, "PostureGridOptions", "half_fov_rad",
+                  o.half_fov_rad, "must lie in (0, pi/2]");
+  requireArgument(std::isfinite(o.box_inflation_m) && o.box_inflation_m >= 0, "PostureGridOptions",
+                  "box_inflation_m", o.box_inflation_m, "must be finite and >= 0");
+  requireArgument(std::isfinite(o.range_m), "PostureGridOptions", "range_m", o.range_m, "must be finite");
 }
 
 /// Parameter range of origin + t·dir inside box, within [0, t_max].
@@ -45,29 +48,40 @@ double maxTilt(const PostureGridOptions& o) {
   return m;
 }
 
+/// The lattice window towards a box: azimuth steps k_lo..k_hi (from the corners, when the
+/// sensor is outside the box's footprint; all around otherwise) and elevations -j_max..j_max.
+struct LatticeWindow {
+  int k_lo = 0, k_hi = 0, j_max = 0;
+  LatticeWindow(const Vector3d& origin, const AlignedBox3d& box, const PostureGridOptions& o) {
+    const double el_max = std::min(kPi / 2, o.half_fov_rad + maxTilt(o));
+    j_max = static_cast<int>(std::floor(el_max / o.elevation_step_rad + 1e-9));
+    const int n_az = static_cast<int>(std::lround(2.0 * kPi / o.azimuth_step_rad));
+    k_lo = 0;
+    k_hi = n_az - 1;
+    const bool inside_xy = origin.x() >= box.min().x() && origin.x() <= box.max().x() &&
+                           origin.y() >= box.min().y() && origin.y() <= box.max().y();
+    if (!inside_xy) {
+      const Vector3d c = box.center() - origin;
+      const double a0 = std::atan2(c.y(), c.x());
+      double lo = 0.0, hi = 0.0;
+      for (int i = 0; i < 4; ++i) {
+        const double x = (i & 1) ? box.max().x() : box.min().x(), y = (i & 2) ? box.max().y() : box.min().y();
+        const double da = wrapAngle(std::atan2(y - origin.y(), x - origin.x()) - a0);
+        lo = std::min(lo, da);
+        hi = std::max(hi, da);
+      }
+      k_lo = static_cast<int>(std::floor((a0 + lo) / o.azimuth_step_rad)) - 1;
+      k_hi = static_cast<int>(std::ceil((a0 + hi) / o.azimuth_step_rad)) + 1;
+    }
+  }
+  size_t size() const { return static_cast<size_t>(k_hi - k_lo + 1) * static_cast<size_t>(2 * j_max + 1); }
+};
+
 /// Lattice directions (az = k·step, el = j·step) that can reach the box from `origin`, with
 /// their lattice cells and the parameter where each leaves the box (or ρ_max).
 internal::LatticeRays latticeTowards(const Vector3d& origin, const AlignedBox3d& box, const PostureGridOptions& o) {
-  const double el_max = std::min(kPi / 2, o.half_fov_rad + maxTilt(o));
-  const int j_max = static_cast<int>(std::floor(el_max / o.elevation_step_rad + 1e-9));
-  const int n_az = static_cast<int>(std::lround(2.0 * kPi / o.azimuth_step_rad));
-  // Azimuth window from the corners, when the sensor is outside the box's footprint.
-  int k_lo = 0, k_hi = n_az - 1;
-  const bool inside_xy = origin.x() >= box.min().x() && origin.x() <= box.max().x() &&
-                         origin.y() >= box.min().y() && origin.y() <= box.max().y();
-  if (!inside_xy) {
-    const Vector3d c = box.center() - origin;
-    const double a0 = std::atan2(c.y(), c.x());
-    double lo = 0.0, hi = 0.0;
-    for (int i = 0; i < 4; ++i) {
-      const double x = (i & 1) ? box.max().x() : box.min().x(), y = (i & 2) ? box.max().y() : box.min().y();
-      const double da = wrapAngle(std::atan2(y - origin.y(), x - origin.x()) - a0);
-      lo = std::min(lo, da);
-      hi = std::max(hi, da);
-    }
-    k_lo = static_cast<int>(std::floor((a0 + lo) / o.azimuth_step_rad)) - 1;
-    k_hi = static_cast<int>(std::ceil((a0 + hi) / o.azimuth_step_rad)) + 1;
-  }
+  const LatticeWindow w(origin, box, o);
+  const int j_max = w.j_max;
   std::vector<double> cos_el, sin_el;  // per elevation row, computed once
   for (int j = -j_max; j <= j_max; ++j) {
     const double el = j * o.elevation_step_rad;
@@ -75,7 +89,7 @@ internal::LatticeRays latticeTowards(const Vector3d& origin, const AlignedBox3d&
     sin_el.push_back(std::sin(el));
   }
   internal::LatticeRays out{{}, {}, {}, o.azimuth_step_rad, o.elevation_step_rad};
-  for (int k = k_lo; k <= k_hi; ++k) {
+  for (int k = w.k_lo; k <= w.k_hi; ++k) {
     const double az = k * o.azimuth_step_rad;
     const double ca = std::cos(az), sa = std::sin(az);
     for (int j = -j_max; j <= j_max; ++j) {
@@ -126,6 +140,14 @@ void finish(PostureGains* g, const PostureGridOptions& o) {
   if (g->adopt) {
     g->pitch_rad = o.pitches_rad[b / nr];
     g->roll_rad = o.rolls_rad[b % nr];
+  }
+}
+
+/// The sensor must have a voxel key (and rays from it keys along their range).
+void requireSensorInRange(const map::OccupancyMap& map, const Vector3d& sensor_W) {
+  map::VoxelKey key;
+  if (!sensor_W.allFinite() || !map.tryKeyOf(sensor_W, &key)) {
+    throw InvalidArgument("evaluatePostureGrid: the sensor position is not finite or beyond the map's key range");
   }
 }
 
@@ -211,49 +233,113 @@ PostureGains evaluateInRegion(const map::OccupancyMap& map, const PostureRegion&
   return g;
 }
 
+AlignedBox3d postureReachedPart(const map::OccupancyMap& map, std::span<const PostureQuery> queries,
+                                std::span<const size_t> group, const PostureGridOptions& o) {
+  const PostureQuery& first = queries[group.front()];
+  if (first.object_box_W.isEmpty()) throw InvalidArgument("evaluatePostureGrid: empty object box");
+  const AlignedBox3d box = inflated(first.object_box_W, o.box_inflation_m);
+  if (!box.min().allFinite() || !box.max().allFinite()) {
+    throw InvalidArgument("evaluatePostureGrid: the inflated object box is not finite");
+  }
+  const Vector3d reach = Vector3d::Constant(o.range_m + map.resolution());
+  AlignedBox3d part;  // empty
+  for (size_t j : group) {
+    const Vector3d& s = queries[j].sensor_W;
+    requireSensorInRange(map, s);
+    const AlignedBox3d within = box.intersection(AlignedBox3d(s - reach, s + reach));
+    if (!within.isEmpty()) part.extend(within);
+  }
+  return part;
+}
+
+BoxIndex postureBox(const map::OccupancyMap& map, std::span<const PostureQuery> queries,
+                    std::span<const size_t> group, const PostureGridOptions& o) {
+  const AlignedBox3d part = postureReachedPart(map, queries, group, o);
+  return BoxIndex(map, inflated(queries[group.front()].object_box_W, o.box_inflation_m), part);
+}
+
 BoxIndex postureBox(const map::OccupancyMap& map, const PostureQuery& q, const PostureGridOptions& o) {
-  if (q.object_box_W.isEmpty()) throw InvalidArgument("evaluatePostureGrid: empty object box");
-  return BoxIndex(map, inflated(q.object_box_W, o.box_inflation_m));
+  const size_t only = 0;
+  return postureBox(map, {&q, 1}, {&only, 1}, o);
 }
 
 }  // namespace internal
+
+namespace {
+
+/// The groups of queries with the same object box (each query's first occurrence starts
+/// one), in order.
+std::vector<std::vector<size_t>> groupsByBox(std::span<const PostureQuery> queries) {
+  std::vector<std::vector<size_t>> groups;
+  std::vector<uint8_t> done(queries.size(), 0);
+  for (size_t i = 0; i < queries.size(); ++i) {
+    if (done[i] != 0) continue;
+    std::vector<size_t>& group = groups.emplace_back(1, i);
+    done[i] = 1;
+    const AlignedBox3d& bi = queries[i].object_box_W;
+    for (size_t j = i + 1; j < queries.size(); ++j) {
+      const AlignedBox3d& bj = queries[j].object_box_W;
+      if (done[j] != 0 || bj.min() != bi.min() || bj.max() != bi.max()) continue;
+      done[j] = 1;
+      group.push_back(j);
+    }
+  }
+  return groups;
+}
+
+}  // namespace
 
 std::vector<PostureGains> evaluatePostureGrid(const map::OccupancyMap& map, std::span<const PostureQuery> queries,
                                               const PostureGridOptions& o) {
   validate(o);
   std::vector<PostureGains> out(queries.size());
-  std::vector<uint8_t> done(queries.size(), 0);
-  for (size_t i = 0; i < queries.size(); ++i) {
-    if (done[i] != 0) continue;
-    // The candidates of one object share its inflated box and one region grid over all of
-    // their walks.
-    const internal::BoxIndex box = internal::postureBox(map, queries[i], o);
-    std::vector<size_t> group;
-    map::VoxelKey lo, hi;
-    for (size_t j = i; j < queries.size(); ++j) {
-      const AlignedBox3d& bj = queries[j].object_box_W;
-      if (done[j] != 0 || bj.min() != queries[i].object_box_W.min() || bj.max() != queries[i].object_box_W.max()) continue;
-      done[j] = 1;
-      group.push_back(j);
-      if (!box.valid) continue;
-      map::VoxelKey a, b;
-      internal::postureWalkKeys(box, map.keyOf(queries[j].sensor_W), &a, &b);
-      lo = group.size() == 1 ? a : lo.cwiseMin(a);
-      hi = group.size() == 1 ? b : hi.cwiseMax(b);
-    }
+  for (const std::vector<size_t>& group : groupsByBox(queries)) {
+    // The candidates of one object share its inflated box (within their reach) and one
+    // region grid over all of their walks.
+    const internal::BoxIndex box = internal::postureBox(map, queries, group, o);
     internal::PostureRegion region;
-    if (box.valid) internal::buildPostureRegion(map, box, lo, hi, &region);
+    if (box.valid) {
+      map::VoxelKey lo, hi;
+      for (size_t k = 0; k < group.size(); ++k) {
+        map::VoxelKey a, b;
+        internal::postureWalkKeys(box, map.keyOf(queries[group[k]].sensor_W), &a, &b);
+        lo = k == 0 ? a : lo.cwiseMin(a);
+        hi = k == 0 ? b : hi.cwiseMax(b);
+      }
+      internal::buildPostureRegion(map, box, lo, hi, &region);
+    }
     for (size_t j : group) out[j] = internal::evaluateInRegion(map, region, queries[j], box, o);
   }
   return out;
+}
+
+std::vector<PostureBoxGroup> postureBoxGroups(const map::OccupancyMap& map, std::span<const PostureQuery> queries,
+                                              const PostureGridOptions& o) {
+  validate(o);
+  std::vector<PostureBoxGroup> out;
+  for (std::vector<size_t>& group : groupsByBox(queries)) {
+    const AlignedBox3d part = internal::postureReachedPart(map, queries, group, o);
+    PostureBoxGroup g;
+    g.queries = std::move(group);
+    map::VoxelKey lo, hi;
+    if (!part.isEmpty() && map.keyRangeOfBox(part, &lo, &hi)) {
+      g.voxels = ((hi.cast<double>() - lo.cast<double>()).array() + 1.0).prod();
+    }
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
+size_t postureDirectionsBound(const PostureQuery& q, const PostureGridOptions& o) {
+  validate(o);
+  return LatticeWindow(q.sensor_W, inflated(q.object_box_W, o.box_inflation_m), o).size();
 }
 
 PostureGains evaluatePostureGridVoxelWalk(const map::OccupancyMap& map, const PostureQuery& q,
                                           const PostureGridOptions& o) {
   validate(o);
   const double sin_fov = std::sin(o.half_fov_rad);
-  if (q.object_box_W.isEmpty()) throw InvalidArgument("evaluatePostureGridVoxelWalk: empty object box");
-  const BoxIndex box(map, inflated(q.object_box_W, o.box_inflation_m));
+  const BoxIndex box = internal::postureBox(map, q, o);
   PostureGains g;
   g.gains.assign(o.pitches_rad.size() * o.rolls_rad.size(), 0);
   if (box.valid) {
@@ -292,7 +378,7 @@ PostureGains evaluatePostureGridReference(const map::OccupancyMap& map, const Po
                                           const PostureGridOptions& o) {
   validate(o);
   const double sin_fov = std::sin(o.half_fov_rad);
-  const BoxIndex box(map, inflated(q.object_box_W, o.box_inflation_m));
+  const BoxIndex box = internal::postureBox(map, q, o);
   PostureGains g;
   g.gains.assign(o.pitches_rad.size() * o.rolls_rad.size(), 0);
   if (box.valid) {

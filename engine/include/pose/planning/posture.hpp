@@ -51,9 +51,34 @@ struct PostureGains {
 };
 
 /// Evaluates the whole Θ × Φ grid for each query (the EvaluatePostureGrid RPC's kernel).
-/// Throws InvalidArgument for an empty grid, a non-positive step or range, or an empty box.
+/// Queries with the same object box form a group sharing one box grid. Memory is bounded by
+/// the sensors' reach, not by the box: only the part of the inflated box within range_m
+/// (+ one voxel) of one of the group's sensors is indexed (postureBoxGroups). Throws
+/// InvalidArgument for an empty grid, a non-positive step or range, a half FOV outside
+/// (0, π/2], an empty or non-finite box, a sensor beyond the map's key range, or more than
+/// 2^31 box voxels within a group's reach.
 std::vector<PostureGains> evaluatePostureGrid(const map::OccupancyMap& map, std::span<const PostureQuery> queries,
                                               const PostureGridOptions& options);
+
+/// One group of evaluatePostureGrid: the queries with the same object box (indices, in
+/// order) and the voxels of the box grid they share (the inflated box within the bounding
+/// box of the parts within each sensor's reach; 4 bytes of masks each while evaluated).
+struct PostureBoxGroup {
+  std::vector<size_t> queries;
+  double voxels = 0.0;  ///< may exceed what the kernel accepts (a double: no overflow)
+};
+
+/// The groups evaluatePostureGrid forms, before any work (the planning server's memory
+/// limit). Throws like evaluatePostureGrid for bad options, an empty or non-finite box, or
+/// a sensor beyond the map's key range; never for the voxel count.
+std::vector<PostureBoxGroup> postureBoxGroups(const map::OccupancyMap& map, std::span<const PostureQuery> queries,
+                                              const PostureGridOptions& options);
+
+/// The directions evaluatePostureGrid considers for one query (the lattice window towards
+/// its inflated box, before each is clipped against it): at least the rays it casts, known
+/// before any work (the planning server's work budget). Throws like evaluatePostureGrid
+/// for bad options.
+size_t postureDirectionsBound(const PostureQuery& query, const PostureGridOptions& options);
 
 /// The shared-ray kernel as it was before the two-level walk: each direction walked voxel by
 /// voxel through the map, per-posture unions by stamps. Same result; the benchmark's

@@ -241,7 +241,12 @@ bool LinKernighan::improveFrom(int t1) {
 }
 
 void LinKernighan::optimize() {
+  uint32_t chains = 0;
   while (queue_head_ < queue_.size()) {
+    if ((++chains & 255u) == 0 && options_.should_stop && options_.should_stop()) {
+      for (size_t k = queue_head_; k < queue_.size(); ++k) queued_[queue_[k]] = 0;
+      break;
+    }
     const int a = queue_[queue_head_++];
     queued_[a] = 0;
     if (improveFrom(a)) push(a);

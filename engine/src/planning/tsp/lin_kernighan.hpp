@@ -10,6 +10,7 @@
 // whose partial gain stays positive, closing at t1 as soon as that gains; edges added by
 // the chain are never removed by it, fixed edges never.
 #include <cstdint>
+#include <functional>
 #include <utility>
 #include <vector>
 
@@ -24,6 +25,9 @@ struct LinKernighanOptions {
   int walk_kick_percent = 30; ///< share of kicks whose cut edges come from a candidate walk
   int long_kick_percent = 20; ///< share of kicks cutting edges drawn by cost² (between clusters)
   int segment_window = 50;    ///< tour positions spanned by the other (segment) kicks
+  /// Asked every 256 chains of optimize(); true ends the descent early (the tour stays a
+  /// valid one, its cost exact). Empty: never.
+  std::function<bool()> should_stop = {};
 };
 
 class LinKernighan {
@@ -39,7 +43,7 @@ class LinKernighan {
   void setTour(const std::vector<int>& tour);
   /// Replaces the tour with one already locally optimal; nothing is queued.
   void restore(const std::vector<int>& tour, double cost);
-  /// LK chains from queued nodes until none improves.
+  /// LK chains from queued nodes until none improves (or options.should_stop says so).
   void optimize();
   /// Double bridge (segments A B C D → A D C B, no reversal, so valid for the 2n form): four
   /// non-fixed tour edges chosen either near each other in the candidate graph (a random

@@ -111,9 +111,18 @@ std::vector<int> iteratedLinKernighan(const CostMatrix& costs, const TourEnds& e
   // fixed-iteration run never reads the clock.
   internal::CandidateOptions candidate_options{.per_node = options.neighbours,
                                                .ascent_iterations = options.ascent_iterations};
-  if (has_deadline) candidate_options.stop_ascent = [&] { return elapsed_ms() > 0.5 * options.time_limit_ms; };
+  // A caller's should_stop (it has gone away) ends the ascent, each LK descent and the
+  // kicks alike; without one, nothing here changes.
+  const bool has_stop = static_cast<bool>(options.should_stop);
+  if (has_deadline || has_stop) {
+    candidate_options.stop_ascent = [&] {
+      return (has_deadline && elapsed_ms() > 0.5 * options.time_limit_ms) || (has_stop && options.should_stop());
+    };
+  }
   internal::CandidateSet candidates = internal::alphaCandidates(problem, first_cost, candidate_options);
-  internal::LinKernighan search(problem, std::move(candidates.lists), std::move(candidates.penalties), {});
+  internal::LinKernighanOptions lk_options;
+  lk_options.should_stop = options.should_stop;
+  internal::LinKernighan search(problem, std::move(candidates.lists), std::move(candidates.penalties), lk_options);
   search.setTour(first_tour);
   search.optimize();
   std::vector<int> best = search.tour();
@@ -124,6 +133,7 @@ std::vector<int> iteratedLinKernighan(const CostMatrix& costs, const TourEnds& e
   while (options.max_iterations < 0 || *iterations < options.max_iterations) {
     if (has_deadline && elapsed_ms() >= options.time_limit_ms) break;
     if (problem.toOriginalCost(best_cost) <= options.target_cost) break;
+    if (has_stop && options.should_stop()) break;
     search.kick(&rng);
     search.optimize();
     ++*iterations;

@@ -28,6 +28,7 @@
 /// ended by max_iterations (no clock is read then, and nothing depends on the thread); a
 /// deadline that cuts it makes it depend on machine speed.
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -71,6 +72,10 @@ struct TspOptions {
   int neighbours = 7;
   /// Subgradient-ascent steps before the alpha values are taken (0: plain 1-tree).
   int ascent_iterations = 30;
+  /// Asked before each ascent step, between kick rounds and every 256 chains of an LK
+  /// descent; true stops the search with the best tour so far (e.g. the caller has gone
+  /// away). Empty: never (a fixed-iteration run stays a pure function of its input).
+  std::function<bool()> should_stop = {};
 };
 
 struct TspResult {
