@@ -122,15 +122,19 @@ struct Template {
   std::vector<PartSpec> parts;
 };
 
+/// What the loader keeps of each mesh import while it checks the bounds (for suggestions).
+using Imports = std::map<size_t, ImportedMesh>;  // by the object's index in the file
+
 ObjectSpec object(const YAML::Node& node, size_t index, const std::map<std::string, Template>& templates,
-                  const std::string& base_dir, const Context& file_ctx) {
+                  const std::string& base_dir, const Context& file_ctx, Imports* imports) {
   std::string name = "object #";  // appended, not "#" + s: GCC 12 -Wrestrict false positive
   name = node["name"] ? node["name"].as<std::string>() : name.append(std::to_string(index + 1));
   const Context ctx = file_ctx.sub("object '" + name + "'");
   allowOnly(node,
             {"name", "id", "class", "target", "pose", "scale", "template", "parts", "box", "cylinder", "mesh",
-             "repeat"},
+             "up_axis", "unit", "repeat"},
             ctx);
+  if ((node["up_axis"] || node["unit"]) && !node["mesh"]) ctx.fail("'up_axis' and 'unit' apply to a 'mesh' only", node);
   ObjectSpec o;
   o.name = name;
   if (!node["id"]) ctx.fail("missing 'id' (instance id, > 0)", node);
@@ -160,8 +164,17 @@ ObjectSpec object(const YAML::Node& node, size_t index, const std::map<std::stri
     if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
     o.mesh_path = p.lexically_normal().string();
     if (!std::filesystem::is_regular_file(o.mesh_path)) ctx.fail("mesh file '" + o.mesh_path + "' does not exist", node["mesh"]);
+    MeshImportOptions mo;
+    if (node["up_axis"]) {
+      mo.up_axis = parseUpAxis(node["up_axis"].as<std::string>());
+      if (!mo.up_axis) ctx.fail("'up_axis' must be X_UP, Y_UP or Z_UP", node["up_axis"]);
+    }
+    if (node["unit"]) mo.unit_m = positive(node["unit"], "unit", ctx);
     try {
-      o.mesh_O = std::make_shared<const raycast::TriangleMesh>(importMesh(o.mesh_path));
+      ImportedMesh im = importMeshFile(o.mesh_path, mo);
+      o.mesh_frame = im.frame.describe();
+      o.mesh_O = std::make_shared<const raycast::TriangleMesh>(std::move(im.mesh));
+      if (imports != nullptr) imports->emplace(index, std::move(im));
     } catch (const Error& e) {
       ctx.fail(e.what(), node["mesh"]);
     }
@@ -174,6 +187,47 @@ ObjectSpec object(const YAML::Node& node, size_t index, const std::map<std::stri
   if (node["class"]) o.semantic_class = node["class"].as<std::string>();
   if (o.semantic_class.empty()) ctx.fail("missing 'class'", node);
   return o;
+}
+
+constexpr double kToleranceM = 1e-3;
+
+bool fits(const AlignedBox3f& box, const AlignedBox3d& bounds) {
+  return !((box.min().cast<double>().array() < bounds.min().array() - kToleranceM).any() ||
+           (box.max().cast<double>().array() > bounds.max().array() + kToleranceM).any());
+}
+
+/// "; it would fit with `up_axis: Z_UP` on the object" — the smallest overrides under which
+/// the object would lie inside the bounds: another up axis alone, else another common unit
+/// alone, else both; or a hint when none does.
+std::string suggestion(const ObjectSpec& o, const ImportedMesh& im, const AlignedBox3d& bounds) {
+  const std::vector<double> units = {1.0, 0.1, 0.01, 0.001, 0.0254};
+  std::vector<std::string> groups[3];  // up only, unit only, both
+  for (const UpAxis up : {UpAxis::kZ, UpAxis::kY, UpAxis::kX}) {
+    std::vector<double> tried = {im.frame.unit_m};
+    for (const double u : units)
+      if (u != im.frame.unit_m) tried.push_back(u);
+    for (const double unit : tried) {
+      const bool same_up = upAxisName(up) == im.frame.up_axis, same_unit = unit == im.frame.unit_m;
+      if (same_up && same_unit) continue;
+      ObjectSpec trial = o;
+      trial.mesh_O = std::make_shared<const raycast::TriangleMesh>(reframe(im, up, unit));
+      if (!fits(trial.worldMesh().bounds(), bounds)) continue;
+      std::ostringstream os;
+      os << '`';
+      if (!same_up) os << "up_axis: " << upAxisName(up);
+      if (!same_up && !same_unit) os << ", ";
+      if (!same_unit) os << "unit: " << unit;
+      os << '`';
+      groups[same_unit ? 0 : (same_up ? 1 : 2)].push_back(os.str());
+    }
+  }
+  for (const auto& g : groups) {
+    if (g.empty()) continue;
+    std::string out = "; it would fit with ";
+    for (size_t i = 0; i < g.size() && i < 2; ++i) out += (i ? " or " : "") + g[i];
+    return out + " on the object";
+  }
+  return "; no other up axis or unit makes it fit: check its pose, its scale and the mesh's origin";
 }
 
 }  // namespace
@@ -231,9 +285,11 @@ SceneSpec parseScene(const std::string& yaml_text, const std::string& source, co
   std::map<uint32_t, std::string> ids;
   const AlignedBox3d bounds = scene.bounds();
   std::vector<ObjectSpec> expanded;
+  std::vector<size_t> source_index;  // the YAML object each expanded one comes from
+  Imports imports;
   for (size_t i = 0; i < root["objects"].size(); ++i) {
     const YAML::Node node = root["objects"][i];
-    ObjectSpec o = object(node, i, templates, base_dir, ctx);
+    ObjectSpec o = object(node, i, templates, base_dir, ctx, &imports);
     // `repeat: {count: N, step: [dx, dy]}` places N copies with ids id, id+1, ... and names
     // name_1 .. name_N (racks in a row, pillars on a grid).
     if (const YAML::Node rep = node["repeat"]) {
@@ -250,24 +306,29 @@ SceneSpec parseScene(const std::string& yaml_text, const std::string& source, co
         copy.pose.x_m += k * dx;
         copy.pose.y_m += k * dy;
         expanded.push_back(std::move(copy));
+        source_index.push_back(i);
       }
     } else {
+      source_index.push_back(i);
       expanded.push_back(std::move(o));
     }
   }
-  for (ObjectSpec& o : expanded) {
+  for (size_t e = 0; e < expanded.size(); ++e) {
+    ObjectSpec& o = expanded[e];
     const Context oc = ctx.sub("object '" + o.name + "'");
     if (const auto [it, fresh] = ids.emplace(o.instance_id, o.name); !fresh) {
       oc.fail("instance id " + std::to_string(o.instance_id) + " is already used by '" + it->second + "'");
     }
     const AlignedBox3f box = o.worldMesh().bounds();
-    constexpr double kToleranceM = 1e-3;
-    if ((box.min().cast<double>().array() < bounds.min().array() - kToleranceM).any() ||
-        (box.max().cast<double>().array() > bounds.max().array() + kToleranceM).any()) {
+    if (!fits(box, bounds)) {
       std::ostringstream os;
       os << "lies outside the scene bounds [0, " << scene.size_m.x() << "] x [0, " << scene.size_m.y()
          << "] x [0, " << scene.height_m << "] m (its box spans " << box.min().transpose() << " .. "
          << box.max().transpose() << ")";
+      if (const auto it = imports.find(source_index[e]); it != imports.end()) {
+        os << "; mesh imported as " << it->second.frame.describe() << ", then scaled by " << o.scale.transpose();
+        os << suggestion(o, it->second, bounds);
+      }
       oc.fail(os.str());
     }
     scene.objects.push_back(std::move(o));

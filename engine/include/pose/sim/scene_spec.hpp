@@ -39,7 +39,10 @@ struct ObjectSpec {
   Vector3d scale = Vector3d::Ones();
   std::vector<PartSpec> parts;   ///< composite (or a single primitive)
   std::string mesh_path;         ///< imported mesh file (absolute); empty if none
-  std::shared_ptr<const raycast::TriangleMesh> mesh_O;  ///< imported mesh, object frame
+  std::shared_ptr<const raycast::TriangleMesh> mesh_O;  ///< imported mesh, object frame (z up, m)
+  /// How the mesh file's axes and unit were applied, e.g. "Y_UP (the glTF convention), 1 m
+  /// per unit (the glTF convention)"; empty without a mesh.
+  std::string mesh_frame;
 
   /// The object's surface in the world frame (parts, or the scaled and posed mesh).
   raycast::TriangleMesh worldMesh() const;
@@ -66,8 +69,9 @@ struct SceneSpec {
 
 /// Parses scene YAML; `source` names the text in errors, `base_dir` resolves relative mesh
 /// paths. Throws FormatError naming the file and the object for: unknown or missing keys,
-/// bad values, unknown templates, duplicated instance ids, objects outside the bounds, and
-/// mesh files that do not exist.
+/// bad values, unknown templates, duplicated instance ids, objects outside the bounds (for a
+/// mesh: with the up axis and unit applied and the `up_axis:` / `unit:` overrides that would
+/// make it fit), and mesh files that do not exist or cannot be read.
 SceneSpec parseScene(const std::string& yaml_text, const std::string& source,
                      const std::string& base_dir);
 /// Reads and parses a scene file (IoError if unreadable).
