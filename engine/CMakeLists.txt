@@ -51,7 +51,8 @@ pose_add_module(mapping
 pose_add_module(sim
   SOURCES src/sim/demo_world.cpp src/sim/scene_loader.cpp src/sim/mesh_import.cpp
           src/sim/sim_world.cpp src/sim/spot.cpp src/sim/ground_truth.cpp src/sim/tour.cpp
-          src/sim/mission.cpp src/sim/mission_output.cpp
+          src/sim/mission.cpp src/sim/mission_output.cpp src/sim/closed_surface.cpp
+          src/sim/scene_solids.cpp src/sim/observability.cpp
   PUBLIC_DEPS pose::sensors pose::semantic pose::mapping
   PRIVATE_DEPS yaml-cpp assimp::assimp TBB::tbb nlohmann_json::nlohmann_json
                opencv_core opencv_imgproc opencv_imgcodecs)

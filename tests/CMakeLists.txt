@@ -26,7 +26,8 @@ pose_add_test(pose_planning_test
           planning/posture_test.cpp
   DEPS pose::planning)
 pose_add_test(pose_sim_test
-  SOURCES sim/scene_test.cpp sim/mission_test.cpp sim/mesh_import_test.cpp
+  SOURCES sim/scene_test.cpp sim/mission_test.cpp sim/ground_truth_test.cpp
+          sim/mesh_import_test.cpp
   DEPS pose::sim nlohmann_json::nlohmann_json)
 pose_add_test(pose_semantic_test
   SOURCES semantic/fusion_test.cpp semantic/object_map_test.cpp

@@ -1,4 +1,5 @@
 // `pose sim`: run a mission in a built-in or file scene and write its outputs.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -114,9 +115,19 @@ int runSim(const SimArgs& a) {
   sim::GroundTruthOptions gt_options;
   gt_options.ray_range_m = options.ray_range_m;
   gt_options.sweep_spacing_m = world.spec.profile == "real" ? 1.0 : 2.0;
+  // Object-model C_o counts returns within d_max of the camera: at most d_max plus the
+  // camera's offset from the LiDAR (DESIGN.md §6).
+  gt_options.range_noise_std_m = options.lidar.range_noise_std_m;
+  gt_options.observe_range_m =
+      options.semantic_mapping
+          ? std::min(options.ray_range_m,
+                     options.fusion.detection_range_m + (spot.camera_offset_B - spot.lidar_offset_B).norm())
+          : options.ray_range_m;
   const sim::GroundTruth truth = sim::buildGroundTruth(world, spot, gt_options);
-  std::printf("ground truth: %zu targets, %zu surface voxels; scene volume V = %zu voxels from %zu sweep poses\n",
-              truth.targets.size(), truth.targetVoxels(), truth.scene_volume_voxels, truth.sweep_poses);
+  std::printf("ground truth: %zu targets, %zu surface voxels (S_o*), %zu observable from %zu reachable positions "
+              "(C_o max %.3f); scene volume V = %zu voxels from %zu sweep poses\n",
+              truth.targets.size(), truth.targetVoxels(), truth.observableVoxels(), truth.stats.oracle_positions,
+              truth.coMax(), truth.scene_volume_voxels, truth.sweep_poses);
 
   const bool tty = isatty(fileno(stdout)) != 0;
   double last_print = -1e9;

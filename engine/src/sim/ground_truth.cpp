@@ -3,68 +3,34 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <map>
 
+#include <tsl/robin_set.h>
+
+#include "pose/core/error.hpp"
 #include "pose/core/rotation.hpp"
 #include "pose/raycast/scan_inserter.hpp"
 #include "pose/semantic/object_model.hpp"
+#include "pose/sim/observability.hpp"
+#include "pose/sim/scene_solids.hpp"
 
 namespace pose::sim {
 namespace {
 
-/// A primitive of some object, with the world-to-part transform for inside tests.
-struct PlacedPart {
-  Isometry3d T_O_W;  // world -> object
-  Vector3d inv_scale;
-  Isometry3d T_P_O;  // (unscaled) object -> part
-  PartSpec::Shape shape;
-  Vector3d half;     // half extents in the part frame
-  AlignedBox3d box_W;
-  bool contains(const Vector3d& q_W) const {
-    const Vector3d q = T_P_O * (T_O_W * q_W).cwiseProduct(inv_scale);
-    if (shape == PartSpec::Shape::kBox) return (q.cwiseAbs().array() < half.array()).all();
-    return q.head<2>().norm() < half.x() && std::abs(q.z()) < half.z();
-  }
-};
-
-std::vector<PlacedPart> placedParts(const SceneSpec& scene) {
-  std::vector<PlacedPart> out;
-  for (const ObjectSpec& o : scene.objects) {
-    const Isometry3d T_W_O = o.pose.isometry();
-    for (const PartSpec& p : o.parts) {
-      PlacedPart pp;
-      pp.T_O_W = T_W_O.inverse();
-      pp.inv_scale = o.scale.cwiseInverse();
-      pp.T_P_O = isometryFromYawPitchRoll(p.center_O, p.yaw_rad, 0, 0).inverse();
-      pp.shape = p.shape;
-      pp.half = p.size_m / 2;
-      ObjectSpec single = o;  // world box of this part alone
-      single.parts = {p};
-      single.mesh_O.reset();
-      const AlignedBox3f b = single.worldMesh().bounds();
-      pp.box_W = AlignedBox3d(b.min().cast<double>(), b.max().cast<double>());
-      out.push_back(pp);
-    }
-  }
-  return out;
-}
-
-TargetTruth surfaceTruth(const ObjectSpec& o, const raycast::TriangleMesh& mesh_W,
-                         const std::vector<PlacedPart>& parts, const map::OccupancyMap& keys) {
+/// S_o* of object `o` (see ground_truth.hpp); appends its exterior samples to `samples`.
+TargetTruth surfaceTruth(const ObjectSpec& o, uint16_t class_id, const std::vector<SurfaceTriangle>& surface,
+                         const SceneSolids& solids, const map::OccupancyMap& keys, GroundTruthStats* stats,
+                         std::vector<SurfaceSample>* samples) {
   const double res = keys.resolution();
-  const AlignedBox3f b = mesh_W.bounds();
-  const AlignedBox3d near_box(b.min().cast<double>() - Vector3d::Constant(res),
-                              b.max().cast<double>() + Vector3d::Constant(res));
-  std::vector<const PlacedPart*> nearby;
-  for (const PlacedPart& p : parts)
-    if (p.box_W.intersects(near_box)) nearby.push_back(&p);
-
   std::map<std::tuple<int, int, int>, uint8_t> voxels;
+  tsl::robin_set<uint64_t, map::PackedBlockHash> aims;
   const double spacing = res / 3.0;
-  for (const raycast::Triangle& t : mesh_W.triangles) {
-    const Vector3d a = mesh_W.vertices[t[0]].cast<double>(), bb = mesh_W.vertices[t[1]].cast<double>(),
-                   c = mesh_W.vertices[t[2]].cast<double>();
+  for (const SurfaceTriangle& t : surface) {
+    const Vector3d &a = t.a_W, &bb = t.b_W, &c = t.c_W;
     Vector3d n = (bb - a).cross(c - a);
     if (n.norm() < 1e-12) continue;
     n.normalize();
@@ -75,28 +41,44 @@ TargetTruth surfaceTruth(const ObjectSpec& o, const raycast::TriangleMesh& mesh_
     for (int i = 0; i <= m; ++i) {
       for (int j = 0; i + j <= m; ++j) {
         const Vector3d p = a + (bb - a) * (static_cast<double>(i) / m) + (c - a) * (static_cast<double>(j) / m);
-        const Vector3d q = p + n * (0.25 * res);
-        if (q.z() < 0.0) continue;  // resting on the floor
-        bool hidden = false;
-        for (const PlacedPart* part : nearby) {
-          if (part->contains(q)) {
-            hidden = true;
-            break;
+        for (const double side : {1.0, -1.0}) {
+          if (side < 0 && !t.two_sided) break;
+          ++stats->samples;
+          const Vector3d q = p + side * n * (0.25 * res);
+          if (solids.insideSolid(q)) {  // resting on the floor, touching or buried
+            ++stats->samples_in_solid;
+            continue;
           }
+          const Exterior e = solids.exterior(q);
+          if (e == Exterior::kEnclosed) {
+            ++stats->samples_enclosed;
+            continue;
+          }
+          stats->samples_unresolved += e == Exterior::kUnresolved;
+          const map::VoxelKey k = keys.keyOf(p);
+          voxels[{k.x(), k.y(), k.z()}] |= static_cast<uint8_t>(1u << axis);
+          // Aim points for the oracle: one per third of a voxel and face direction.
+          const Eigen::Vector3i sub = (p / spacing).array().floor().cast<int>() + (1 << 19);
+          const uint64_t aim = (static_cast<uint64_t>(sub.x() & 0xFFFFF) << 43) |
+                               (static_cast<uint64_t>(sub.y() & 0xFFFFF) << 23) |
+                               (static_cast<uint64_t>(sub.z() & 0xFFFFF) << 3) |
+                               static_cast<uint64_t>(2 * axis + (side * n[axis] > 0 ? 1 : 0));
+          if (aims.insert(aim).second) samples->push_back({p, side * n, class_id});
+          break;
         }
-        if (hidden) continue;
-        const map::VoxelKey k = keys.keyOf(p);
-        voxels[{k.x(), k.y(), k.z()}] |= static_cast<uint8_t>(1u << axis);
       }
     }
   }
   TargetTruth truth;
   truth.instance_id = o.instance_id;
+  truth.class_id = class_id;
   truth.name = o.name;
-  truth.top_height_m = b.max().z();
+  truth.top_height_m = o.topHeight();
   for (const auto& [k, axes] : voxels) {
     truth.voxels.push_back({map::VoxelKey(std::get<0>(k), std::get<1>(k), std::get<2>(k)), axes});
   }
+  truth.observable.assign(truth.voxels.size(), 1);
+  truth.observable_voxels = truth.voxels.size();
   return truth;
 }
 
@@ -157,28 +139,88 @@ size_t GroundTruth::targetVoxels() const {
   for (const TargetTruth& t : targets) n += t.voxels.size();
   return n;
 }
+size_t GroundTruth::observableVoxels() const {
+  size_t n = 0;
+  for (const TargetTruth& t : targets) n += t.observable_voxels;
+  return n;
+}
+double GroundTruth::coMax() const {
+  const size_t n = targetVoxels();
+  return n == 0 ? 0.0 : static_cast<double>(observableVoxels()) / static_cast<double>(n);
+}
+double TargetTruth::coMax() const {
+  return voxels.empty() ? 0.0 : static_cast<double>(observable_voxels) / static_cast<double>(voxels.size());
+}
 
-GroundTruth buildGroundTruth(const SimWorld& world, const SpotParams& spot, const GroundTruthOptions& options) {
+GroundTruth buildSurfaceTruth(const SimWorld& world, const SpotParams& spot, const GroundTruthOptions& options) {
+  requireArgument(options.oracle_spacing_m > 0, "GroundTruthOptions", "oracle_spacing_m", options.oracle_spacing_m,
+                  "must be > 0");
   GroundTruth truth;
   truth.resolution_m = options.resolution_m;
-  map::OccupancyMap reference(map::OccupancyMapOptions{.resolution_m = options.resolution_m});
-  const std::vector<PlacedPart> parts = placedParts(world.spec);
+  map::OccupancyMap keys(map::OccupancyMapOptions{.resolution_m = options.resolution_m});
+  // S_o*: exterior surface of every target; S_o,res: what the oracle cannot observe.
+  auto t0 = std::chrono::steady_clock::now();
+  auto lap = [&t0] {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - t0).count();
+    t0 = now;
+    return s;
+  };
+  const std::vector<Eigen::Vector2d> positions = reachablePositions(world, spot, options.oracle_spacing_m);
+  const double lidar_z = spot.body_height_m + spot.lidar_offset_B.z();
+  std::vector<Vector3d> seeds;
+  for (const Eigen::Vector2d& p : positions) seeds.emplace_back(p.x(), p.y(), lidar_z);
+  for (const PlanarPose& s : world.spec.starts) seeds.emplace_back(s.x_m, s.y_m, lidar_z);  // even if boxed in
+  const SceneSolids solids(world, seeds, SceneSolidsOptions{.cell_m = options.flood_cell_m});
+  GroundTruthStats& st = truth.stats;
+  st.solids_s = lap();
+  st.closed_components = solids.closedComponents();
+  st.open_components = solids.openComponents();
+  st.exterior_cells = solids.exteriorCells();
+  st.flood_cell_m = options.flood_cell_m;
+  st.oracle_positions = positions.size();
+  std::vector<uint16_t> target_classes;
+  for (const ObjectSpec& o : world.spec.objects) {
+    if (o.target) target_classes.push_back(world.classId(o.semantic_class));
+  }
+  std::vector<SurfaceSample> samples;  // exterior samples of every object of a target class
   for (size_t i = 0; i < world.spec.objects.size(); ++i) {
     const ObjectSpec& o = world.spec.objects[i];
-    if (o.target) {
-      truth.targets.push_back(surfaceTruth(o, world.object_meshes_W[i], parts, reference));
-      truth.targets.back().class_id = world.classId(o.semantic_class);
-    }
+    const uint16_t cls = world.classId(o.semantic_class);
+    if (!o.target && std::find(target_classes.begin(), target_classes.end(), cls) == target_classes.end()) continue;
+    GroundTruthStats scratch;
+    TargetTruth t = surfaceTruth(o, cls, solids.surface(i), solids, keys, o.target ? &st : &scratch, &samples);
+    if (o.target) truth.targets.push_back(std::move(t));
   }
+  st.surface_s = lap();
+  st.observe_range_m = options.observe_range_m > 0 ? options.observe_range_m : options.ray_range_m;
+  if (options.observability) {
+    ObservabilityOptions oo;
+    oo.resolution_m = options.resolution_m;
+    oo.range_m = st.observe_range_m;
+    oo.lidar_half_fov_rad = options.sweep_lidar.elevation_max_rad;
+    oo.noise_margin_m = 4.0 * options.range_noise_std_m;
+    oo.aim_spacing_m = options.resolution_m / 3.0;
+    st.c_o_max_noise_free = markObservable(world, spot, positions, samples, oo, &truth.targets);
+  } else {
+    st.c_o_max_noise_free = truth.coMax();
+  }
+  st.observable_s = lap();
+  return truth;
+}
 
+GroundTruth buildGroundTruth(const SimWorld& world, const SpotParams& spot, const GroundTruthOptions& options) {
+  GroundTruth truth = buildSurfaceTruth(world, spot, options);
+  const auto t0 = std::chrono::steady_clock::now();
+  map::OccupancyMap reference(map::OccupancyMapOptions{.resolution_m = options.resolution_m});
   // V: reference sweep from the reachable grid, level body.
   const std::vector<Eigen::Vector2d> poses = reachableGrid(world, spot, options.sweep_spacing_m);
   truth.sweep_poses = poses.size();
   const sensors::LidarModel lidar(options.sweep_lidar);
   raycast::ScanInserter inserter({.max_range_m = options.ray_range_m});
   for (size_t k = 0; k < poses.size(); ++k) {
-    const SpotState st{poses[k].x(), poses[k].y(), 0.0, 0.0, 0.0};
-    const sensors::LidarScan scan = lidar.simulate(world.scene, st.lidarPose(spot), 0, k);
+    const SpotState pose_k{poses[k].x(), poses[k].y(), 0.0, 0.0, 0.0};
+    const sensors::LidarScan scan = lidar.simulate(world.scene, pose_k.lidarPose(spot), 0, k);
     if (!scan.points_W.empty()) inserter.insert(scan.origin_W, scan.points_W, &reference);
   }
   const AlignedBox3d bounds = world.spec.bounds();
@@ -189,6 +231,7 @@ GroundTruth buildGroundTruth(const SimWorld& world, const SpotParams& spot, cons
     mask[static_cast<size_t>(off >> 6)] |= uint64_t{1} << (off & 63);
     ++truth.scene_volume_voxels;
   });
+  truth.stats.volume_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return truth;
 }
 
@@ -199,6 +242,7 @@ CoverageTracker::CoverageTracker(const GroundTruth& truth, ObjectSource source) 
     const auto& voxels = truth.targets[t].voxels;
     observed_[t].assign(voxels.size(), 0);
     surface_total_ += voxels.size();
+    observable_total_ += truth.targets[t].observable_voxels;
     for (uint32_t v = 0; v < voxels.size(); ++v) {
       // Register under every block holding one of the keys that can confirm the voxel.
       std::vector<uint64_t> blocks = {map::packBlock(map::blockOf(voxels[v].key))};
@@ -269,6 +313,9 @@ void CoverageTracker::markObserved(uint32_t target, uint32_t voxel) {
   observed_[target][voxel] = 1;
   ++observed_count_[target];
   ++observed_total_;
+  const std::vector<uint8_t>& obs = truth_->targets[target].observable;
+  observed_observable_ += voxel < obs.size() ? obs[voxel] : 1;
+
 }
 
 void CoverageTracker::markReconstructed(const std::vector<map::VoxelKey>& voxels, uint16_t class_id) {
@@ -287,6 +334,10 @@ double CoverageTracker::objectCoverage() const {
 double CoverageTracker::objectCoverage(size_t t) const {
   const size_t n = truth_->targets[t].voxels.size();
   return n == 0 ? 0.0 : static_cast<double>(observed_count_[t]) / static_cast<double>(n);
+}
+double CoverageTracker::observableCoverage() const {
+  return observable_total_ == 0 ? 0.0
+                                : static_cast<double>(observed_observable_) / static_cast<double>(observable_total_);
 }
 double CoverageTracker::sceneCoverage() const {
   return truth_->scene_volume_voxels == 0

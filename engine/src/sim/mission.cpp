@@ -206,7 +206,8 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
     }
   };
   auto sample = [&](double ts, double dist_now) {
-    TimeSample smp{ts, coverage.objectCoverage(), coverage.sceneCoverage(), dist_now, r.n_post};
+    TimeSample smp{ts, coverage.objectCoverage(), coverage.sceneCoverage(), dist_now, r.n_post,
+                   coverage.observableCoverage()};
     r.timeseries.push_back(smp);
     if (hooks.progress) hooks.progress(smp, since(wall0));
     bool fin = false;
@@ -312,6 +313,8 @@ MissionResult runMission(const SimWorld& world, const GroundTruth& truth, const 
   const size_t k = std::min(sampleIndex(r.t_eff_s, o.sample_period_s), r.timeseries.size() - 1);
   r.c_o = r.timeseries[k].c_o;
   r.c_s = r.timeseries[k].c_s;
+  r.c_o_observable = r.timeseries[k].c_o_obs;
+  r.observed_outside_bound = coverage.observedOutsideBound();
   r.l_eff_m = r.timeseries[k].dist_m;
   r.n_post = r.timeseries[k].n_post;
   r.auc_o_own = areaUnderCoverage(r.timeseries, r.t_eff_s);

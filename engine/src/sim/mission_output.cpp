@@ -49,6 +49,8 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
   j["n_post"] = r.n_post;
   j["c_o"] = r.c_o;
   j["c_s"] = r.c_s;
+  j["c_o_max"] = truth.coMax();
+  j["c_o_observable"] = r.c_o_observable;
   j["tokens_k"] = r.tokens_k;
   if (r.vlm) {
     j["vlm"] = {{"provider", r.vlm->provider},
@@ -69,9 +71,27 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
     targets.push_back({{"name", truth.targets[i].name},
                        {"instance_id", truth.targets[i].instance_id},
                        {"surface_voxels", truth.targets[i].voxels.size()},
-                       {"coverage_at_end", i < r.target_coverage.size() ? r.target_coverage[i] : 0.0}});
+                       {"coverage_at_end", i < r.target_coverage.size() ? r.target_coverage[i] : 0.0},
+                       {"observable_voxels", truth.targets[i].observable_voxels},
+                       {"c_o_max", truth.targets[i].coMax()}});
   }
   j["targets"] = targets;
+  const GroundTruthStats& g = truth.stats;
+  j["ground_truth"] = {{"surface_voxels", truth.targetVoxels()},
+                       {"observable_voxels", truth.observableVoxels()},
+                       {"c_o_max", truth.coMax()},
+                       {"c_o_max_noise_free", g.c_o_max_noise_free},
+                       {"observe_range_m", g.observe_range_m},
+                       {"oracle_positions", g.oracle_positions},
+                       {"mesh_components_closed", g.closed_components},
+                       {"mesh_components_open", g.open_components},
+                       {"flood_cell_m", g.flood_cell_m},
+                       {"exterior_cells", g.exterior_cells},
+                       {"samples", g.samples},
+                       {"samples_in_solid", g.samples_in_solid},
+                       {"samples_enclosed", g.samples_enclosed},
+                       {"samples_unresolved", g.samples_unresolved},
+                       {"observed_outside_bound", r.observed_outside_bound}};
   j["scene_volume_voxels"] = truth.scene_volume_voxels;
   j["c_o_source"] = r.objects ? "object_models" : "occupancy_map";
   const sensors::FusionStats& f = r.fusion;
@@ -90,6 +110,8 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
                   {"lidar_s", r.lidar_s},
                   {"insert_s", r.insert_s},
                   {"coverage_s", r.coverage_s},
+                  {"ground_truth_s", {{"flood_fill", g.solids_s}, {"surface", g.surface_s},
+                                      {"observable", g.observable_s}, {"scene_volume", g.volume_s}}},
                   {"camera_s", r.camera_s},
                   {"semantic_s", r.semantic_s},
                   {"frames", r.frames},

@@ -63,6 +63,7 @@ struct MissionOptions {
 struct TimeSample {
   double t_s = 0.0, c_o = 0.0, c_s = 0.0, dist_m = 0.0;
   int n_post = 0;
+  double c_o_obs = 0.0;  ///< C_o over the observable surface S_o* \ S_o,res
 };
 
 struct ExecutedPosture {
@@ -79,6 +80,8 @@ struct MissionResult {
   std::string end_reason;
   double t_end_s = 0.0;    ///< simulated time when the loop stopped
   double t_eff_s = 0.0, l_eff_m = 0.0, c_o = 0.0, c_s = 0.0, auc_o_own = 0.0;
+  double c_o_observable = 0.0;      ///< C_o over S_o* \ S_o,res at t_eff
+  size_t observed_outside_bound = 0;  ///< voxels of S_o,res counted observed (0 unless the bound is wrong)
   int n_post = 0;
   double tokens_k = 0.0;   ///< VLM tokens (thousands) of the calls answered by t_eff
   std::optional<VlmReport> vlm;  ///< the source's VLM use (null: it uses none)

@@ -17,8 +17,11 @@ struct CycleTimeStats {
 CycleTimeStats cycleTimeStats(std::vector<double> ms);
 
 /// metrics.json: scene, method, seed, finished, t_eff_s, l_eff_m, n_post, c_o, c_s,
-/// tokens_k, auc_o_own, compute{...}, timeseries[{t, c_o, c_s, dist_m, n_post}], plus
-/// end_reason and per-target coverage. `compute` holds the only wall-clock figures.
+/// c_o_max (the scene's bound), c_o_observable (C_o over S_o* \ S_o,res at t_eff), tokens_k,
+/// auc_o_own, compute{...}, timeseries[{t, c_o, c_s, dist_m, n_post}], plus end_reason,
+/// per-target coverage and bounds, and ground_truth{...} (how S_o* and the bound came out;
+/// observed_outside_bound > 0 would mean the bound is wrong). `compute` holds the only
+/// wall-clock figures.
 std::string metricsJson(const MissionResult& r, const GroundTruth& truth);
 /// Top-down view: free floor light, occupied (0.1–2.5 m) dark, unknown grey; targets as
 /// black squares, the path in blue, executed postures as red stars. `px_per_m` scale.
