@@ -3,9 +3,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "pose/core/error.hpp"
 #include "pose/sensors/omni_camera.hpp"
+#include "pose/sim/scene_solids.hpp"
 #include "pose/sim/scene_spec.hpp"
 #include "pose/sim/sim_world.hpp"
 #include "pose/sim/spot.hpp"
@@ -58,8 +60,9 @@ TEST(BuiltinScenes, LoadWithThePapersSizesAndTargets) {
 TEST(BuiltinScenes, TargetTopsLieAboveTheLevelSensorBandAtEveryStandoff) {
   // The paper's premise (Sec. V-A): from every candidate viewpoint — N_s = 8 sectors on rays
   // from the object centroid at the standoffs D of the scene's profile — the top face of every
-  // target lies above the level LiDAR's upper beam (+22.5°).
-  for (const std::string& name : builtinSceneNames()) {
+  // target lies above the level LiDAR's upper beam (+22.5°). (Not in the depot, whose 1–2 m
+  // targets are there to test the opposite.)
+  for (const std::string name : {"warehouse", "factory_a", "factory_b", "machine_shop"}) {
     const SceneSpec s = loadBuiltinScene(name);
     const SpotParams spot = SpotParams::forProfile(s.profile);
     const std::vector<double> standoffs =
@@ -85,6 +88,42 @@ TEST(BuiltinScenes, TargetTopsLieAboveTheLevelSensorBandAtEveryStandoff) {
       }
     }
   }
+}
+
+TEST(BuiltinScenes, TheDepotIsBuiltFromClosedMeshesWithGoodsTouchingAndLowTargets) {
+  const SceneSpec s = loadBuiltinScene("depot");
+  const SimWorld w = buildWorld(s);
+  size_t targets = 0;
+  std::map<std::string, AlignedBox3f> boxes;
+  for (size_t i = 0; i < s.objects.size(); ++i) {
+    const ObjectSpec& o = s.objects[i];
+    boxes[o.name] = w.object_meshes_W[i].bounds();
+    if (o.semantic_class == "pillar" || o.semantic_class == "workbench") continue;
+    SCOPED_TRACE(o.name);
+    ASSERT_TRUE(o.mesh_O != nullptr);  // shelves and pallets come from the mesh files
+    const MeshComponents c = splitComponents(w.object_meshes_W[i]);
+    EXPECT_TRUE(c.open.empty());
+    EXPECT_GT(c.closed.size(), 4u);
+    if (!o.target) continue;
+    ++targets;
+    EXPECT_GE(o.topHeight(), 1.0);
+    EXPECT_LE(o.topHeight(), 2.0);
+  }
+  EXPECT_EQ(targets, 6u);
+  for (const ObjectSpec& o : s.objects) {
+    if (o.name == "stack_pair_mid") EXPECT_NE(o.mesh_frame.find("Y_UP (the glTF convention)"), std::string::npos) << o.mesh_frame;
+    if (o.name == "stack_wall") EXPECT_NE(o.mesh_frame.find("Z_UP (assumed"), std::string::npos) << o.mesh_frame;
+  }
+  constexpr float kTouchM = 2e-3f;
+  EXPECT_NEAR(boxes["stack_wall"].min().y(), 0.0f, kTouchM);                                    // the south wall
+  EXPECT_NEAR(boxes["stack_corner"].max().x(), 24.0f, kTouchM);                                 // the east wall
+  EXPECT_NEAR(boxes["stack_corner"].min().y(), 0.0f, kTouchM);                                  // and the south one
+  EXPECT_NEAR(boxes["stack_pair_low"].max().x(), boxes["stack_pair_mid"].min().x(), kTouchM);   // each other
+  EXPECT_NEAR(boxes["stack_row_end"].min().x(), boxes["shelf_c"].max().x(), kTouchM);           // a shelf's end
+  EXPECT_NEAR(boxes["shelf_a"].max().y(), 16.0f, kTouchM);                                      // the north wall
+  // Shelf aisles of 1.6 m, between the rows' boxes.
+  EXPECT_NEAR(boxes["shelf_a"].min().y() - boxes["shelf_b"].max().y(), 1.6f, 0.01f);
+  EXPECT_NEAR(boxes["shelf_b"].min().y() - boxes["shelf_c"].max().y(), 1.6f, 0.01f);
 }
 
 TEST(BuiltinScenes, BuildIntoARayCastableWorldWithLabels) {

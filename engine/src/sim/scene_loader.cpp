@@ -354,7 +354,7 @@ std::string builtinScenesDir() {
   return POSE_SOURCE_SCENES_DIR;
 }
 
-std::vector<std::string> builtinSceneNames() { return {"warehouse", "factory_a", "factory_b", "machine_shop"}; }
+std::vector<std::string> builtinSceneNames() { return {"warehouse", "factory_a", "factory_b", "machine_shop", "depot"}; }
 
 SceneSpec loadBuiltinScene(const std::string& name) {
   const std::vector<std::string> names = builtinSceneNames();

@@ -79,7 +79,7 @@ SceneSpec loadSceneFile(const std::string& path);
 
 /// Folder of the built-in scenes: $POSE_SCENES_DIR if set, else the source tree's scenes/.
 std::string builtinScenesDir();
-/// Loads built-in scene `name` ("warehouse", "factory_a", "factory_b", "machine_shop").
+/// Loads built-in scene `name` ("warehouse", "factory_a", "factory_b", "machine_shop", "depot").
 SceneSpec loadBuiltinScene(const std::string& name);
 /// Names of the built-in scenes.
 std::vector<std::string> builtinSceneNames();
