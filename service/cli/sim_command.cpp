@@ -218,8 +218,15 @@ int runSim(const SimArgs& a) {
   }
   std::printf("compute: %.1f s wall for %.0f s simulated (%.0fx real time); %zu scans, %.2f M points\n", r.wall_s,
               r.t_end_s, r.t_end_s / r.wall_s, r.scans, static_cast<double>(r.points) / 1e6);
-  std::printf("wrote %s/{metrics.json, timeseries.csv, topdown.png, occupied_voxels.ply, objects.{json,ply,pcd}, frames/}\n",
-              a.out_dir.c_str());
+  // What writeMissionOutputs wrote: the clouds only without --no-clouds, objects only with
+  // semantic mapping, events.log only for a source that logs.
+  std::string files = "metrics.json, timeseries.csv, topdown.png, trajectory.json";
+  if (!r.events.empty()) files += ", events.log";
+  if (r.objects) files += a.no_clouds ? ", objects.json" : ", objects.{json,ply,pcd}";
+  if (!a.no_clouds) files += ", occupied_voxels.ply";
+  if (rpc && !a.no_clouds) files += ", server_occupied_voxels.ply";
+  std::printf("wrote %s/{%s, frames/}%s\n", a.out_dir.c_str(), files.c_str(),
+              a.no_clouds ? " (no point clouds: --no-clouds)" : "");
   return 0;
 }
 

@@ -135,8 +135,11 @@ TEST(SuiteEndToEnd, TinySuiteTablesMatchTheRunFiles) {
                         "fig_trajectories.png", "report.html"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f << "\n" << readFile(d / "bench.log");
   }
-  // The suite's runs skip the heavy clouds; metrics.json marks them complete.
+  // The suite's runs skip the heavy clouds (and say so); metrics.json marks them complete.
   EXPECT_FALSE(fs::exists(out / "runs" / "hall" / "sedem" / "seed_1" / "objects.ply"));
+  const std::string run_log = readFile(out / "runs" / "hall" / "sedem" / "seed_1" / "stdout.log");
+  EXPECT_EQ(run_log.find("occupied_voxels.ply"), std::string::npos) << run_log;
+  EXPECT_NE(run_log.find("(no point clouds: --no-clouds)"), std::string::npos) << run_log;
   EXPECT_TRUE(fs::exists(out / "runs" / "hall" / "sedem" / "seed_1" / "trajectory.json"));
   // By hand from the run files.
   struct R {
