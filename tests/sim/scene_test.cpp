@@ -111,8 +111,12 @@ TEST(BuiltinScenes, TheDepotIsBuiltFromClosedMeshesWithGoodsTouchingAndLowTarget
   }
   EXPECT_EQ(targets, 6u);
   for (const ObjectSpec& o : s.objects) {
-    if (o.name == "stack_pair_mid") EXPECT_NE(o.mesh_frame.find("Y_UP (the glTF convention)"), std::string::npos) << o.mesh_frame;
-    if (o.name == "stack_wall") EXPECT_NE(o.mesh_frame.find("Z_UP (assumed"), std::string::npos) << o.mesh_frame;
+    if (o.name == "stack_pair_mid") {
+      EXPECT_NE(o.mesh_frame.find("Y_UP (the glTF convention)"), std::string::npos) << o.mesh_frame;
+    }
+    if (o.name == "stack_wall") {
+      EXPECT_NE(o.mesh_frame.find("Z_UP (assumed"), std::string::npos) << o.mesh_frame;
+    }
   }
   constexpr float kTouchM = 2e-3f;
   EXPECT_NEAR(boxes["stack_wall"].min().y(), 0.0f, kTouchM);                                    // the south wall
