@@ -11,6 +11,7 @@
 
 #include "pose/core/rotation.hpp"
 #include "pose/map/occupancy_map.hpp"
+#include "pose/methods/profile.hpp"
 #include "pose/sim/ground_truth.hpp"
 #include "pose/sim/scene_solids.hpp"
 
@@ -106,7 +107,7 @@ TEST(GroundTruth, PrimitiveScenesKeepTheOldSurfaceButForFloorCreases) {
   for (const auto& [name, expected_creases] : creases) {
     SCOPED_TRACE(name);
     const SimWorld world = buildWorld(loadBuiltinScene(name));
-    const GroundTruth truth = buildSurfaceTruth(world, SpotParams::forProfile(world.spec.profile), surfaceOnly());
+    const GroundTruth truth = buildSurfaceTruth(world, methods::builtinProfile(world.spec.profile).spot, surfaceOnly());
     size_t t = 0, only_old = 0;
     for (size_t i = 0; i < world.spec.objects.size(); ++i) {
       if (!world.spec.objects[i].target) continue;

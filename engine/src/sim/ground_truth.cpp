@@ -219,8 +219,8 @@ GroundTruth buildGroundTruth(const SimWorld& world, const SpotParams& spot, cons
   const sensors::LidarModel lidar(options.sweep_lidar);
   raycast::ScanInserter inserter({.max_range_m = options.ray_range_m});
   for (size_t k = 0; k < poses.size(); ++k) {
-    const SpotState pose_k{poses[k].x(), poses[k].y(), 0.0, 0.0, 0.0};
-    const sensors::LidarScan scan = lidar.simulate(world.scene, pose_k.lidarPose(spot), 0, k);
+    const robot::BodyState pose_k{poses[k].x(), poses[k].y(), 0.0, 0.0, 0.0};
+    const sensors::LidarScan scan = lidar.simulate(world.scene, lidarPose(pose_k, spot), 0, k);
     if (!scan.points_W.empty()) inserter.insert(scan.origin_W, scan.points_W, &reference);
   }
   const AlignedBox3d bounds = world.spec.bounds();
