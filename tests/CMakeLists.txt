@@ -36,7 +36,7 @@ pose_add_test(pose_params_test
   SOURCES params/parameter_set_test.cpp
   DEPS pose::methods)
 pose_add_test(pose_methods_test
-  SOURCES methods/sedem_mission_test.cpp methods/registry_test.cpp
+  SOURCES methods/sedem_mission_test.cpp methods/registry_test.cpp methods/mission_ends_test.cpp
   DEPS pose::methods nlohmann_json::nlohmann_json)
 pose_add_test(pose_methods_vlm_test
   SOURCES methods/vlm_methods_test.cpp

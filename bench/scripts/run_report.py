@@ -27,12 +27,18 @@ def paper_row(paper, scene, method):
 
 
 def coverage_figure(m, out):
-    ts = m["timeseries"]
+    done = m.get("completion")
+    ts = m["timeseries"] + (done["timeseries_after_cutoff"] if done else [])
     t = [s["t"] for s in ts]
     fig, ax = plt.subplots(figsize=(7, 3.2))
     ax.plot(t, [s["c_o"] for s in ts], color="#d62728", lw=1.6, label="object-surface coverage $C_o$")
     ax.plot(t, [s["c_s"] for s in ts], color="#1f77b4", lw=1.6, label="scene coverage $C_s$")
-    ax.axvline(m["t_eff_s"], color="0.4", ls="--", lw=1, label=f't_eff = {m["t_eff_s"]:.0f} s')
+    ax.axvline(m["t_eff_s"], color="0.4", ls="--", lw=1, label=f'paper\'s cutoff t_eff = {m["t_eff_s"]:.0f} s')
+    if done:
+        ax.axvline(done["t_s"], color="#2ca02c", ls=":", lw=1.2,
+                   label=f'planner\'s completion {done["t_s"]:.0f} s' + ("" if done["reached"] else " (not reached)"))
+    if m.get("c_o_max") is not None:
+        ax.axhline(m["c_o_max"], color="#d62728", ls=":", lw=0.8, label=f'C_o max = {m["c_o_max"]:.2f}')
     ax.set_ylim(0, 1)
     ax.set_xlim(0, max(t) if t else 1)
     ax.set_xlabel("time [s]")
@@ -42,6 +48,20 @@ def coverage_figure(m, out):
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)
+
+
+def ends_rows(m, done):
+    """(label, at the paper's cutoff, at the planner's completion) rows; empty without completion."""
+    if not done:
+        return []
+    f = lambda v, spec: "--" if v is None else spec.format(v)  # noqa: E731
+    return [("time [s]", f(m["t_eff_s"], "{:.0f}"), f(done["t_s"], "{:.0f}")),
+            ("distance [m]", f(m["l_eff_m"], "{:.1f}"), f(done["l_m"], "{:.1f}")),
+            ("postures", f(m["n_post"], "{:.0f}"), f(done["n_post"], "{:.0f}")),
+            ("C_o", f(m["c_o"], "{:.3f}"), f(done["c_o"], "{:.3f}")),
+            ("C_o of observable", f(m.get("c_o_observable"), "{:.3f}"), f(done.get("c_o_observable"), "{:.3f}")),
+            ("C_s", f(m["c_s"], "{:.3f}"), f(done["c_s"], "{:.3f}")),
+            ("C_o max (bound)", f(m.get("c_o_max"), "{:.3f}"), f(m.get("c_o_max"), "{:.3f}"))]
 
 
 def trajectory_figure(tr, method, out):
@@ -79,6 +99,14 @@ def main():
     if prow:
         print(f'  (paper: {"Table I" if table == "table1" else "Table II"}, {m["scene"]}, {m["method"]}; '
               "AUC_o there is over a common horizon across methods, not comparable to one run's own)")
+    done = m.get("completion")
+    ends = ends_rows(m, done)
+    if ends:
+        print(f'\n  {"both ends":<20}{"paper cutoff":>14}{"completion":>14}')
+        for label, a, b in ends:
+            print(f"  {label:<20}{a:>14}{b:>14}")
+        print(f'  (completion: {done["end_reason"]}{"" if done["reached"] else ", not reached"}; '
+              f'C_o max, the scene\'s bound: {m.get("c_o_max", float("nan")):.3f})')
     vlm = m.get("vlm")
     if vlm:
         print(f'  VLM: {vlm["provider"]}; '
@@ -103,6 +131,14 @@ def main():
              f'C_o from {html.escape(m.get("c_o_source", "?"))}.</p>',
              "<h2>Summary</h2><table><tr><th>metric</th><th>this run</th><th>paper (mean ± std)</th></tr>",
              *rows, "</table>"]
+    if ends:
+        parts.append("<h2>Both ends</h2><p>The paper's cutoff (C_s > 90 % and &lt; 0.1 points in 30 s; the tables use "
+                     "it) and the planner's own completion (no frontier and no semantic viewpoint left; what a real "
+                     f"robot does): {html.escape(done['end_reason'])}"
+                     f"{'' if done['reached'] else ', not reached'}.</p><table><tr><th></th><th>paper's cutoff</th>"
+                     "<th>planner's completion</th></tr>" +
+                     "".join(f"<tr><td>{html.escape(l)}</td><td>{a}</td><td>{b}</td></tr>" for l, a, b in ends) +
+                     "</table>")
     if prow:
         parts.append(f'<p><small>Paper: {"Table I" if table == "table1" else "Table II"} row for this scene and '
                      "method; its AUC_o is over a horizon common to all methods. "

@@ -12,8 +12,10 @@ import sys
 
 from report_common import COLOURS, draw_trajectory, load, plt
 LABELS = {"auc_o": "AUC_o", "t_eff_s": "t_eff [s]", "l_eff_m": "L_eff [m]", "n_post": "N_post",
-          "c_o": "C_o", "c_s": "C_s", "tokens_k": "Tokens [k]"}
-DECIMALS = {"t_eff_s": 0, "l_eff_m": 0, "n_post": 1, "tokens_k": 1}
+          "c_o": "C_o", "c_s": "C_s", "tokens_k": "Tokens [k]", "c_o_max": "C_o max",
+          "c_o_obs": "C_o of observable", "done_share": "completed", "done_t_s": "t_done [s]",
+          "done_l_m": "L_done [m]", "done_n_post": "N_post done", "done_c_o": "C_o done", "done_c_s": "C_s done"}
+DECIMALS = {"t_eff_s": 0, "l_eff_m": 0, "n_post": 1, "tokens_k": 1, "done_t_s": 0, "done_l_m": 0, "done_n_post": 1}
 
 
 def coverage_figure(suite, out):
@@ -116,7 +118,9 @@ def main():
              f"<p>{len(suite['runs'])} runs; "
              f"{html.escape(json.dumps(run_info))}</p>",
              "<p>VLM verdicts: " + (html.escape("; ".join(sorted(providers))) if providers else "none") + "</p>"]
-    for name, title in [("table1.json", "Table I: benchmark"), ("table2.json", "Table II: ablation")]:
+    for name, title in [("table1.json", "Table I: benchmark"), ("table2.json", "Table II: ablation"),
+                        ("table3.json", "Table III: the paper's cutoff (as in Tables I–II) and the planner's own "
+                                        "completion (no frontier and no semantic viewpoint left)")]:
         p = os.path.join(d, name)
         if os.path.exists(p):
             parts.append(f"<h2>{title}</h2>" + table_html(load(p)))
@@ -125,11 +129,17 @@ def main():
     parts.append("<h2>Coverage over time</h2><img src='fig_coverage.png'>")
     parts.append("<h2>Trajectories</h2><img src='fig_trajectories.png'>")
     parts.append("<h2>Runs</h2><table><tr><th>scene</th><th>method</th><th>seed</th><th>end</th><th>t_eff</th>"
-                 "<th>C_o</th><th>N_post</th><th>folder</th></tr>")
+                 "<th>C_o</th><th>N_post</th><th>C_o max</th><th>completion</th><th>t_done</th><th>C_o done</th>"
+                 "<th>folder</th></tr>")
     for r in suite["runs"]:
         rel = os.path.relpath(r["dir"], d)
+        c = r.get("completion")
+        done = ("--", "--", "--") if not c else ("reached" if c["reached"] else "not reached", f"{c['t_s']:.0f}",
+                                                 f"{c['c_o']:.3f}")
+        cmax = "--" if r.get("c_o_max") is None else f"{r['c_o_max']:.3f}"
         parts.append(f"<tr><td>{r['scene']}</td><td>{r['method']}</td><td>{r['seed']}</td><td>{r['end_reason']}</td>"
-                     f"<td>{r['t_eff_s']:.0f}</td><td>{r['c_o']:.3f}</td><td>{r['n_post']}</td>"
+                     f"<td>{r['t_eff_s']:.0f}</td><td>{r['c_o']:.3f}</td><td>{r['n_post']}</td><td>{cmax}</td>"
+                     f"<td>{done[0]}</td><td>{done[1]}</td><td>{done[2]}</td>"
                      f"<td><a href='{html.escape(rel)}/metrics.json'>{html.escape(rel)}</a></td></tr>")
     parts.append("</table></body></html>")
     with open(os.path.join(d, "report.html"), "w") as f:

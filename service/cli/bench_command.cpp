@@ -90,8 +90,17 @@ bool writeTables(const BenchArgs& a, const std::vector<eval::RunRecord>& records
     return out_m;
   };
   const std::vector<std::string> t1 = subset(eval::table1Methods()), t2 = subset(eval::table2Methods());
-  const std::vector<std::string> m1 = {"auc_o", "t_eff_s", "l_eff_m", "n_post", "c_o", "c_s", "tokens_k"};
-  const std::vector<std::string> m2 = {"auc_o", "t_eff_s", "n_post", "c_o"};
+  const std::vector<std::string> m1 = {"auc_o", "t_eff_s", "l_eff_m", "n_post", "c_o", "c_s", "tokens_k",
+                                       "c_o_max", "c_o_obs"};
+  const std::vector<std::string> m2 = {"auc_o", "t_eff_s", "n_post", "c_o", "c_o_max", "c_o_obs"};
+  // Both ends of every method's runs: the paper's cutoff (as in Tables I-II) beside the
+  // planner's own completion.
+  const std::vector<std::string> m3 = {"t_eff_s", "done_t_s", "l_eff_m", "done_l_m", "n_post", "done_n_post",
+                                       "c_o", "done_c_o", "c_o_max", "done_share"};
+  writeFile(out / "table3.md", eval::tableMarkdown("Table III: the paper's cutoff and the planner's completion",
+                                                   scenes, a.methods, m3, "", ""));
+  writeFile(out / "table3.json", eval::tableJson("Table III: the paper's cutoff and the planner's completion",
+                                                 scenes, a.methods, m3, ""));
   writeFile(out / "table1.md", eval::tableMarkdown("Table I: benchmark", scenes, t1, m1, paper.table1, paper.source));
   writeFile(out / "table1.json", eval::tableJson("Table I: benchmark", scenes, t1, m1, paper.table1));
   writeFile(out / "table2.md", eval::tableMarkdown("Table II: ablation", scenes, t2, m2, paper.table2, paper.source));
@@ -164,6 +173,7 @@ std::vector<std::string> jobArguments(const Job& j, const BenchArgs& a) {
                                    "--out", j.dir.string(), "--time-limit", std::to_string(a.time_limit_s),
                                    "--start-jitter", std::to_string(a.start_jitter_m)};
   if (!a.keep_clouds) args.push_back("--no-clouds");
+  if (a.stop_at_cutoff) args.push_back("--stop-at-cutoff");
   if (!a.params_file.empty()) {
     args.push_back("--params");
     args.push_back(a.params_file);
@@ -182,6 +192,7 @@ void aggregateSuite(const BenchArgs& a, const BackendResult& backend, size_t tot
   auto measured = [](const std::string& md) { return md.substr(0, md.find("\n## Beside")); };
   std::printf("%s", measured(readAll(out / "table1.md")).c_str());
   if (table2) std::printf("\n%s", measured(readAll(out / "table2.md")).c_str());
+  std::printf("\n%s", readAll(out / "table3.md").c_str());
   if (!a.no_figures) {
     const std::string cmd = "/usr/bin/python3 '" + std::string(POSE_SOURCE_DIR) + "/bench/scripts/suite_report.py' '" +
                             out.string() + "' '" + paper.path + "'";
@@ -190,7 +201,7 @@ void aggregateSuite(const BenchArgs& a, const BackendResult& backend, size_t tot
                   out.c_str());
     }
   }
-  std::printf("pose bench: wrote %s/{table1,table2}.{md,json}, suite.json, fig_coverage.png, fig_trajectories.png, "
+  std::printf("pose bench: wrote %s/{table1,table2,table3}.{md,json}, suite.json, fig_coverage.png, fig_trajectories.png, "
               "report.html, runs/\n",
               out.c_str());
 }
@@ -211,6 +222,9 @@ CommandRunner addBenchCommand(CLI::App& app) {
   cmd->add_option("--start-jitter", a->start_jitter_m, "seeded start offset up to this distance (m)")->capture_default_str();
   cmd->add_flag("--no-figures", a->no_figures, "tables only (no matplotlib figures or report)");
   cmd->add_flag("--keep-clouds", a->keep_clouds, "runs also write their PLY/PCD clouds (tens of MB each)");
+  cmd->add_flag("--stop-at-cutoff", a->stop_at_cutoff,
+                "runs end at the paper's termination rule (faster; the tables' paper metrics are the same, the "
+                "planner's completion is then not measured)");
   return [a] { return runBench(*a); };
 }
 

@@ -22,6 +22,7 @@ struct BenchArgs {
   std::string params_file;   // passed to every run (pose sim --params)
   bool no_figures = false;
   bool keep_clouds = false;  // runs skip their PLY/PCD clouds unless asked (~50 MB a warehouse run)
+  bool stop_at_cutoff = false;  // runs end at the paper's rule (pose sim --stop-at-cutoff)
 };
 
 /// One mission of the suite and the folder it writes (metrics.json last: done).
@@ -49,7 +50,7 @@ struct BackendResult {
 /// The local backend: `a.jobs` children at a time, progress with an ETA on stdout.
 BackendResult runLocal(const std::vector<Job>& todo, size_t already_done, const BenchArgs& a);
 
-/// Aggregates every finished run of the suite's jobs into out_dir: table1/2.{md,json},
+/// Aggregates every finished run of the suite's jobs into out_dir: table1/2/3.{md,json},
 /// suite.json, bench_run.json, machine_shop.md (when run) and, unless no_figures, the
 /// figures and report.html. Throws Error when no run has finished.
 void aggregateSuite(const BenchArgs& a, const BackendResult& backend, size_t total);

@@ -237,6 +237,7 @@ int runSim(const SimArgs& a) {
   sim::MissionOptions options = profile.mission;
   options.seed = a.seed;
   options.semantic_mapping = !a.no_semantic;
+  options.run_to_completion = !a.stop_at_cutoff;
   std::printf("pose sim: scene %s (%.1f x %.1f m, %zu objects), method %s, seed %llu, profile %s\n", spec.name.c_str(),
               spec.size_m.x(), spec.size_m.y(), spec.objects.size(), a.method.c_str(),
               static_cast<unsigned long long>(a.seed), profile.name.c_str());
@@ -258,6 +259,14 @@ int runSim(const SimArgs& a) {
   const sim::MissionMetrics& k = r.metrics;
   std::printf("end: %s at %.0f s; t_eff %.0f s, C_o %.1f %%, C_s %.1f %%, AUC_o %.3f, %.0f m, %d postures\n",
               k.end_reason.c_str(), k.t_end_s, k.t_eff_s, 100 * k.c_o, 100 * k.c_s, k.auc_o_own, k.l_eff_m, k.n_post);
+  const sim::Completion& c = k.completion;
+  std::printf("the paper's cutoff: t_eff %.0f s, %.0f m, %d postures, C_o %.1f %% (of the observable surface "
+              "%.1f %%; C_o max %.1f %%), C_s %.1f %%\n",
+              k.t_eff_s, k.l_eff_m, k.n_post, 100 * k.c_o, 100 * k.c_o_observable, 100 * truth.coMax(), 100 * k.c_s);
+  std::printf("the planner's completion: %s (%s) at %.0f s, %.0f m, %d postures, C_o %.1f %% (of the observable "
+              "surface %.1f %%), C_s %.1f %%\n",
+              c.reached ? "reached" : "not reached", c.end_reason.c_str(), c.t_s, c.l_m, c.n_post, 100 * c.c_o,
+              100 * c.c_o_observable, 100 * c.c_s);
   printObjects(r, world, truth);
   std::printf("compute: %.1f s wall for %.0f s simulated (%.0fx real time); %zu scans, %.2f M points\n",
               r.compute.wall_s, k.t_end_s, k.t_end_s / r.compute.wall_s, r.compute.scans,
@@ -289,6 +298,9 @@ void addSimOptions(CLI::App* cmd, SimArgs* a) {
   cmd->add_option("--camera-period", a->camera_period_s, "seconds between camera frames while moving [profile: 3]");
   cmd->add_flag("--no-semantic", a->no_semantic, "no camera-LiDAR fusion: C_o from the occupancy map");
   cmd->add_flag("--no-clouds", a->no_clouds, "do not write occupied_voxels.ply and objects.{ply,pcd}");
+  cmd->add_flag("--stop-at-cutoff", a->stop_at_cutoff,
+                "end the mission at the paper's termination rule (default: go on to the planner's own completion "
+                "or the time limit; the paper's metrics are the same either way)");
   cmd->add_option("--vlm", a->vlm_provider,
                   "VLM provider for pose, pose-wo-ps, pose-wo-aa, vlm-at-arrival: offline (default, rules, not a "
                   "model) | openai | record | replay (or POSE_VLM_PROVIDER)");

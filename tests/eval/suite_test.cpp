@@ -77,6 +77,38 @@ TEST(SuiteAggregation, CommonHorizonHeldCoverageAndSampleStd) {
   EXPECT_NE(tableMarkdown("t", {s}, {"a", "b"}, {"auc_o"}, paper, "src").find(" / 0.30 (+0.0"), std::string::npos);
 }
 
+TEST(SuiteAggregation, BothEndsOfTheRunsInTheirOwnColumns) {
+  const fs::path d = tmpDir("suite_ends");
+  auto withEnd = [](const fs::path& m, const std::string& reason, double t_s, double c_o) {
+    json j = json::parse(std::ifstream(m));
+    j["c_o_max"] = 0.9;
+    j["c_o_observable"] = 0.5;
+    j["completion"] = {{"reached", reason == "exploration_complete"}, {"end_reason", reason}, {"t_s", t_s},
+                       {"l_m", 2 * t_s}, {"n_post", 7}, {"c_o", c_o}, {"c_s", 0.97}};
+    std::ofstream(m) << j.dump();
+    return loadRun(m.string());
+  };
+  std::vector<RunRecord> runs;
+  runs.push_back(withEnd(writeRun(d / "a1", "a", 1, 40, 70, 0.01), "exploration_complete", 100, 0.6));
+  runs.push_back(withEnd(writeRun(d / "a2", "a", 2, 20, 50, 0.02), "time_limit", 200, 0.5));
+  // A run stopped at the paper's rule measured no completion: its method gets none.
+  runs.push_back(withEnd(writeRun(d / "b1", "b", 1, 80, 110, 0.005), "cutoff", 110, 0.4));
+  EXPECT_FALSE(runs[2].has_completion);
+  const SceneSummary s = summarizeScene("hall", runs, {"a", "b"});
+  const MethodSummary* a = s.find("a");
+  ASSERT_NE(a, nullptr);
+  ASSERT_TRUE(a->done_t_s && a->done_c_o && a->done_share && a->c_o_max);
+  EXPECT_DOUBLE_EQ(a->done_t_s->mean, 150.0);
+  EXPECT_DOUBLE_EQ(a->done_c_o->mean, 0.55);
+  EXPECT_DOUBLE_EQ(a->done_share->mean, 0.5);  // one of two reached its completion
+  EXPECT_DOUBLE_EQ(a->c_o_max->mean, 0.9);
+  EXPECT_DOUBLE_EQ(a->t_eff_s.mean, 30.0);     // the paper's cutoff as before
+  EXPECT_FALSE(s.find("b")->done_t_s);
+  const json t = json::parse(tableJson("t", {s}, {"a", "b"}, {"t_eff_s", "done_t_s", "done_c_o"}, ""));
+  EXPECT_DOUBLE_EQ(t["scenes"]["hall"]["a"]["done_t_s"]["mean"].get<double>(), 150.0);
+  EXPECT_TRUE(t["scenes"]["hall"]["b"]["done_t_s"]["mean"].is_null());
+}
+
 TEST(SuiteAggregation, SingleRunsBesideTheRealRobotRun) {
   const fs::path d = tmpDir("suite_shop");
   const fs::path m = writeRun(d / "r", "pose", 1, 200, 230, 0.004);
@@ -131,7 +163,8 @@ TEST(SuiteEndToEnd, TinySuiteTablesMatchTheRunFiles) {
                           " --methods sedem,pose-wo-vp --runs 2 --jobs 2 --time-limit 120 --out " + out.string() +
                           " > " + (d / "bench.log").string() + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << readFile(d / "bench.log");
-  for (const char* f : {"table1.md", "table1.json", "table2.md", "table2.json", "suite.json", "fig_coverage.png",
+  for (const char* f : {"table1.md", "table1.json", "table2.md", "table2.json", "table3.md", "table3.json",
+                        "suite.json", "fig_coverage.png",
                         "fig_trajectories.png", "report.html"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f << "\n" << readFile(d / "bench.log");
   }
@@ -156,10 +189,14 @@ TEST(SuiteEndToEnd, TinySuiteTablesMatchTheRunFiles) {
   }
   const json t1 = json::parse(readFile(out / "table1.json"));
   const json t2 = json::parse(readFile(out / "table2.json"));
+  const json t3 = json::parse(readFile(out / "table3.json"));  // both ends, every method
   EXPECT_DOUBLE_EQ(t1["scenes"]["hall"]["horizon_s"].get<double>(), T);
   for (const auto& [method, rs] : runs) {
-    std::vector<double> auc, teff, co;
+    std::vector<double> auc, teff, co, done_t, done_co;
     for (const R& r : rs) {
+      done_t.push_back(r.m["completion"]["t_s"].get<double>());
+      done_co.push_back(r.m["completion"]["c_o"].get<double>());
+      EXPECT_GE(done_t.back(), r.t_eff) << method;  // the planner's end is never before the paper's cutoff
       // C_o(t): the sample at or before t, held at its t_eff value; trapezoids on 1 s steps.
       auto at = [&](double t) {
         double v = 0.0;
@@ -186,6 +223,10 @@ TEST(SuiteEndToEnd, TinySuiteTablesMatchTheRunFiles) {
     EXPECT_NEAR(row["auc_o"]["std"].get<double>(), sd(auc), 1e-9) << method;
     EXPECT_NEAR(row["t_eff_s"]["mean"].get<double>(), mean(teff), 1e-9) << method;
     EXPECT_NEAR(row["c_o"]["mean"].get<double>(), mean(co), 1e-9) << method;
+    const json& ends = t3["scenes"]["hall"][method];
+    EXPECT_NEAR(ends["t_eff_s"]["mean"].get<double>(), mean(teff), 1e-9) << method;
+    EXPECT_NEAR(ends["done_t_s"]["mean"].get<double>(), mean(done_t), 1e-9) << method;
+    EXPECT_NEAR(ends["done_c_o"]["mean"].get<double>(), mean(done_co), 1e-9) << method;
   }
   // Resumable: a second call keeps all four runs and runs none.
   ASSERT_EQ(std::system(cmd.c_str()), 0);

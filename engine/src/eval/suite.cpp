@@ -37,15 +37,18 @@ std::vector<double> gridTo(double horizon_s) {
 std::string metricLabel(const std::string& m) {
   static const std::map<std::string, std::string> labels = {
       {"auc_o", "AUC_o ↑"}, {"t_eff_s", "t_eff [s] ↓"}, {"l_eff_m", "L_eff [m] ↓"}, {"n_post", "N_post"},
-      {"c_o", "C_o ↑"},     {"c_s", "C_s ↑"},          {"tokens_k", "Tokens [k]"}};
+      {"c_o", "C_o ↑"},     {"c_s", "C_s ↑"},          {"tokens_k", "Tokens [k]"},
+      {"c_o_max", "C_o max"}, {"c_o_obs", "C_o of observable ↑"},
+      {"done_share", "completed"}, {"done_t_s", "t_done [s]"}, {"done_l_m", "L_done [m]"},
+      {"done_n_post", "N_post done"}, {"done_c_o", "C_o done ↑"}, {"done_c_s", "C_s done"}};
   const auto it = labels.find(m);
   return it == labels.end() ? m : it->second;
 }
 
 /// Decimals the paper prints for a metric.
 int decimals(const std::string& m) {
-  if (m == "t_eff_s" || m == "l_eff_m") return 0;
-  if (m == "n_post" || m == "tokens_k") return 1;
+  if (m == "t_eff_s" || m == "l_eff_m" || m == "done_t_s" || m == "done_l_m") return 0;
+  if (m == "n_post" || m == "tokens_k" || m == "done_n_post") return 1;
   return 2;
 }
 
@@ -67,6 +70,17 @@ bool metricOf(const MethodSummary& s, const std::string& m, Stat* out) {
   else if (m == "tokens_k") {
     if (!s.tokens_k) return false;
     *out = *s.tokens_k;
+  } else if (const std::optional<Stat>* o = m == "c_o_max"       ? &s.c_o_max
+                                         : m == "c_o_obs"       ? &s.c_o_obs
+                                         : m == "done_share"    ? &s.done_share
+                                         : m == "done_t_s"      ? &s.done_t_s
+                                         : m == "done_l_m"      ? &s.done_l_m
+                                         : m == "done_n_post"   ? &s.done_n_post
+                                         : m == "done_c_o"      ? &s.done_c_o
+                                         : m == "done_c_s"      ? &s.done_c_s
+                                                                : nullptr) {
+    if (!*o) return false;
+    *out = **o;
   } else {
     throw InvalidArgument("suite table: unknown metric '" + m + "'");
   }
@@ -133,6 +147,19 @@ RunRecord loadRun(const std::string& path) {
     r.c_s = field("c_s").get<double>();
     r.tokens_k = field("tokens_k").get<double>();
     r.uses_vlm = j.contains("vlm");
+    r.c_o_max = j.value("c_o_max", std::nan(""));
+    r.c_o_observable = j.value("c_o_observable", std::nan(""));
+    // A run stopped at the paper's rule (--stop-at-cutoff) did not measure the completion.
+    if (j.contains("completion") && j["completion"].value("end_reason", "") != "cutoff") {
+      const json& c = j["completion"];
+      r.has_completion = true;
+      r.completion_reached = c.at("reached").get<bool>();
+      r.done_t_s = c.at("t_s").get<double>();
+      r.done_l_m = c.at("l_m").get<double>();
+      r.done_n_post = c.at("n_post").get<int>();
+      r.done_c_o = c.at("c_o").get<double>();
+      r.done_c_s = c.at("c_s").get<double>();
+    }
     if (j.contains("targets")) {
       for (const json& t : j["targets"]) r.target_coverage.emplace_back(t.at("name").get<std::string>(), t.at("coverage_at_end").get<double>());
     }
@@ -206,8 +233,8 @@ SceneSummary summarizeScene(const std::string& scene, const std::vector<RunRecor
       s.methods.push_back(m);
       continue;
     }
-    std::vector<double> auc, t, l, n, co, cs, tok;
-    bool vlm = false;
+    std::vector<double> auc, t, l, n, co, cs, tok, cmax, cobs, dshare, dt, dl, dn, dco, dcs;
+    bool vlm = false, bounds = true, completion = true;
     for (const RunRecord* r : mine) {
       m.finished += r->finished;
       m.seeds.push_back(r->seed);
@@ -219,6 +246,16 @@ SceneSummary summarizeScene(const std::string& scene, const std::vector<RunRecor
       cs.push_back(r->c_s);
       tok.push_back(r->tokens_k);
       vlm |= r->uses_vlm;
+      bounds = bounds && !std::isnan(r->c_o_max) && !std::isnan(r->c_o_observable);
+      cmax.push_back(r->c_o_max);
+      cobs.push_back(r->c_o_observable);
+      completion = completion && r->has_completion;
+      dshare.push_back(r->completion_reached ? 1.0 : 0.0);
+      dt.push_back(r->done_t_s);
+      dl.push_back(r->done_l_m);
+      dn.push_back(r->done_n_post);
+      dco.push_back(r->done_c_o);
+      dcs.push_back(r->done_c_s);
     }
     m.auc_o = stat(auc);
     m.t_eff_s = stat(t);
@@ -227,6 +264,18 @@ SceneSummary summarizeScene(const std::string& scene, const std::vector<RunRecor
     m.c_o = stat(co);
     m.c_s = stat(cs);
     if (vlm) m.tokens_k = stat(tok);
+    if (bounds) {
+      m.c_o_max = stat(cmax);
+      m.c_o_obs = stat(cobs);
+    }
+    if (completion) {
+      m.done_share = stat(dshare);
+      m.done_t_s = stat(dt);
+      m.done_l_m = stat(dl);
+      m.done_n_post = stat(dn);
+      m.done_c_o = stat(dco);
+      m.done_c_s = stat(dcs);
+    }
     for (double g : s.grid_s) {
       std::vector<double> vo, vs;
       for (const RunRecord* r : mine) {
@@ -395,7 +444,16 @@ std::string suiteJson(const std::vector<SceneSummary>& scenes, const std::vector
   for (const RunRecord& r : runs) {
     rj.push_back({{"scene", r.scene}, {"method", r.method}, {"seed", r.seed}, {"dir", r.dir}, {"finished", r.finished},
                   {"end_reason", r.end_reason}, {"t_eff_s", r.t_eff_s}, {"l_eff_m", r.l_eff_m}, {"n_post", r.n_post},
-                  {"c_o", r.c_o}, {"c_s", r.c_s}, {"tokens_k", r.tokens_k}});
+                  {"c_o", r.c_o}, {"c_s", r.c_s}, {"tokens_k", r.tokens_k},
+                  {"c_o_max", std::isnan(r.c_o_max) ? ojson(nullptr) : ojson(r.c_o_max)},
+                  {"c_o_observable", std::isnan(r.c_o_observable) ? ojson(nullptr) : ojson(r.c_o_observable)},
+                  {"completion", r.has_completion ? ojson{{"reached", r.completion_reached},
+                                                          {"t_s", r.done_t_s},
+                                                          {"l_m", r.done_l_m},
+                                                          {"n_post", r.done_n_post},
+                                                          {"c_o", r.done_c_o},
+                                                          {"c_s", r.done_c_s}}
+                                                  : ojson(nullptr)}});
   }
   out["runs"] = rj;
   return out.dump();

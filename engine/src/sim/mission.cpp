@@ -137,8 +137,14 @@ class MissionRunner {
   void scanAt(const robot::BodyState& s, double ts, bool observation);
   /// Renders a camera frame at s and, with semantic mapping, fuses it with `scan`.
   sensors::CameraFrame cameraFrame(const robot::BodyState& s, const sensors::LidarScan& scan, double ts);
-  /// One metrics sample; stops the mission when the termination rule fires.
+  /// One metrics sample; marks the paper's cutoff when the termination rule fires (and
+  /// stops the mission there unless it runs to the source's completion).
   void sample(double ts, double dist_now);
+  /// What the mission holds at the paper's cutoff (as if it had stopped there); `refresh`:
+  /// the source's reports are read mid-mission.
+  void snapshotCutoff(bool refresh);
+  /// The source's own end (or the limit): time, distance, postures and coverage now.
+  void recordCompletion(bool by_source);
   /// Metrics up to the effective terminal, the source's reports and the maps.
   MissionResult finish();
 
@@ -163,6 +169,9 @@ class MissionRunner {
   size_t next_scan_ = 0;    // scan k at k · scan_dt
   size_t next_sample_ = 0;  // sample k at k · sample_period
   bool stop_ = false;
+  bool cutoff_ = false;       // the paper's rule has fired (snapshotCutoff taken)
+  bool source_done_ = false;  // the source has no command left (recordCompletion taken)
+  size_t frames_at_cutoff_ = 0, collisions_at_cutoff_ = 0;
   double next_camera_t_ = 0.0;
   std::vector<robot::MaskInfo> masks_;      // of the latest camera frame
   bool capture_only_ = false;               // the observation in progress is a level capture, not a posture
@@ -272,13 +281,45 @@ void MissionRunner::sample(double ts, double dist_now) {
                  coverage_.observableCoverage()};
   r_.metrics.timeseries.push_back(smp);
   if (hooks_.progress) hooks_.progress(smp, since(wall0_));
+  if (cutoff_) return;
   bool fin = false;
   effectiveTerminal(r_.metrics.timeseries, options_.sample_period_s, options_.coverage_goal, options_.plateau_window_s,
                     options_.plateau_growth, &fin);
   if (fin) {
-    stop_ = true;
     r_.metrics.end_reason = "coverage";
+    snapshotCutoff(/*refresh=*/true);
+    // Past the source's own end (the settling window) or when the paper's run is all that
+    // is wanted, the mission ends here; else it goes on to the source's completion.
+    if (source_done_ || !options_.run_to_completion) stop_ = true;
   }
+}
+
+void MissionRunner::snapshotCutoff(bool refresh) {
+  MissionMetrics& m = r_.metrics;
+  cutoff_ = true;
+  m.paper_samples = m.timeseries.size();
+  frames_at_cutoff_ = m.frames;
+  collisions_at_cutoff_ = m.collisions;
+  m.target_coverage.clear();
+  for (size_t i = 0; i < truth_.targets.size(); ++i) m.target_coverage.push_back(coverage_.objectCoverage(i));
+  m.fusion = mapper_.fusionStats();
+  m.objects = mapper_.objects() != nullptr ? mapper_.objects()->objects().size() : 0;
+  if (refresh) source_.refreshReports();
+  m.vlm = source_.vlm();
+}
+
+void MissionRunner::recordCompletion(bool by_source) {
+  Completion& c = r_.metrics.completion;
+  c.end_reason = by_source ? source_.endReason() : "time_limit";
+  c.reached = by_source && c.end_reason == "exploration_complete";
+  c.t_s = t_;
+  c.l_m = dist_;
+  c.n_post = r_.metrics.n_post;
+  c.c_o = coverage_.objectCoverage();
+  c.c_s = coverage_.sceneCoverage();
+  c.c_o_observable = coverage_.observableCoverage();
+  c.target_coverage.clear();
+  for (size_t i = 0; i < truth_.targets.size(); ++i) c.target_coverage.push_back(coverage_.objectCoverage(i));
 }
 
 void MissionRunner::advance(const MotionSegment& seg) {
@@ -306,7 +347,7 @@ void MissionRunner::advance(const MotionSegment& seg) {
   t_ = t_end;
   if (t_ >= options_.time_limit_s - 1e-12 && !stop_) {
     stop_ = true;
-    r_.metrics.end_reason = "time_limit";
+    if (!cutoff_) r_.metrics.end_reason = "time_limit";
   }
 }
 
@@ -335,6 +376,9 @@ std::vector<MotionSegment> MissionRunner::segmentsFor(const robot::Command& c, s
 }
 
 void MissionRunner::endOfCommands() {
+  recordCompletion(/*by_source=*/true);
+  source_done_ = true;
+  if (cutoff_) return;  // the paper's run ended earlier; this is the planner's own end
   // A settling source past the coverage goal stands still (a zero-length drive) for one
   // plateau window so that the termination rule decides; otherwise take the last sample
   // now and end.
@@ -379,7 +423,14 @@ void MissionRunner::commandLoop() {
 
 MissionResult MissionRunner::finish() {
   MissionMetrics& m = r_.metrics;
+  if (!source_done_) {  // the time limit, or the cutoff of a run that stops there
+    recordCompletion(/*by_source=*/false);
+    if (cutoff_ && !options_.run_to_completion && t_ < options_.time_limit_s - 1e-12) m.completion.end_reason = "cutoff";
+  }
   source_.missionEnded();
+  if (!cutoff_) snapshotCutoff(/*refresh=*/false);  // the paper's run is the whole mission
+  m.frames = frames_at_cutoff_;
+  m.collisions = collisions_at_cutoff_;
   r_.outputs.events = source_.events();
   r_.compute.planner_cycle_ms = source_.cycleTimesMs();
   m.t_end_s = t_;
@@ -393,18 +444,15 @@ MissionResult MissionRunner::finish() {
   m.c_o = m.timeseries[k].c_o;
   m.c_s = m.timeseries[k].c_s;
   m.c_o_observable = m.timeseries[k].c_o_obs;
-  m.observed_outside_bound = coverage_.observedOutsideBound();
   m.l_eff_m = m.timeseries[k].dist_m;
   m.n_post = m.timeseries[k].n_post;
   m.auc_o_own = areaUnderCoverage(m.timeseries, m.t_eff_s);
-  m.vlm = source_.vlm();
   if (m.vlm) {  // tokens of the calls answered by t_eff
     for (const auto& [ts, k_tokens] : m.vlm->tokens_k_at) {
       if (ts <= m.t_eff_s + 1e-9) m.tokens_k = k_tokens;
     }
   }
-  for (size_t i = 0; i < truth_.targets.size(); ++i) m.target_coverage.push_back(coverage_.objectCoverage(i));
-  m.fusion = mapper_.fusionStats();
+  m.observed_outside_bound = coverage_.observedOutsideBound();  // over the whole mission
   r_.outputs.map = mapper_.releaseMap();
   r_.outputs.objects = mapper_.releaseObjects();
   r_.compute.wall_s = since(wall0_);

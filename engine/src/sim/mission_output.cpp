@@ -102,7 +102,7 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
                  {"accepted", f.accepted},       {"in_small_masks", f.in_small_masks},
                  {"masks", f.masks},             {"masks_unknown_class", f.masks_unknown_class},
                  {"masks_empty", f.masks_empty}, {"masks_few_points", f.masks_few_points},
-                 {"objects", r.outputs.objects ? r.outputs.objects->objects().size() : 0}};
+                 {"objects", r.metrics.objects}};
   const double sim_s = r.metrics.t_end_s;
   j["compute"] = {{"wall_s", r.compute.wall_s},
                   {"sim_s", sim_s},
@@ -122,11 +122,34 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
     j["compute"]["planner"] = {{"cycles", c.cycles}, {"mean_ms", c.mean_ms}, {"p95_ms", c.p95_ms}, {"max_ms", c.max_ms}};
   }
   j["collisions"] = r.metrics.collisions;
-  nlohmann::ordered_json series = nlohmann::ordered_json::array();
-  for (const TimeSample& s : r.metrics.timeseries) {
-    series.push_back({{"t", s.t_s}, {"c_o", s.c_o}, {"c_s", s.c_s}, {"dist_m", s.dist_m}, {"n_post", s.n_post}});
+  // The paper's run up to where the rule stopped it; the samples after it go with the
+  // completion.
+  const std::vector<TimeSample>& all = r.metrics.timeseries;
+  const size_t paper = std::min(r.metrics.paper_samples, all.size());
+  auto samples = [&](size_t from, size_t to) {
+    nlohmann::ordered_json series = nlohmann::ordered_json::array();
+    for (size_t i = from; i < to; ++i) {
+      const TimeSample& s = all[i];
+      series.push_back({{"t", s.t_s}, {"c_o", s.c_o}, {"c_s", s.c_s}, {"dist_m", s.dist_m}, {"n_post", s.n_post}});
+    }
+    return series;
+  };
+  const Completion& c = r.metrics.completion;
+  nlohmann::ordered_json per_target = nlohmann::ordered_json::array();
+  for (size_t i = 0; i < truth.targets.size() && i < c.target_coverage.size(); ++i) {
+    per_target.push_back({{"name", truth.targets[i].name}, {"coverage", c.target_coverage[i]}});
   }
-  j["timeseries"] = series;
+  j["completion"] = {{"reached", c.reached},
+                     {"end_reason", c.end_reason},
+                     {"t_s", c.t_s},
+                     {"l_m", c.l_m},
+                     {"n_post", c.n_post},
+                     {"c_o", c.c_o},
+                     {"c_s", c.c_s},
+                     {"c_o_observable", c.c_o_observable},
+                     {"targets", per_target},
+                     {"timeseries_after_cutoff", samples(paper, all.size())}};
+  j["timeseries"] = samples(0, paper);
   return j.dump(2) + "\n";
 }
 

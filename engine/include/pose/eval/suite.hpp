@@ -21,6 +21,13 @@ struct RunRecord {
   double t_eff_s = 0.0, l_eff_m = 0.0, c_o = 0.0, c_s = 0.0, tokens_k = 0.0;
   int n_post = 0;
   bool uses_vlm = false;                 ///< metrics.json has a "vlm" block
+  /// The scene's bound and C_o of the observable surface (NaN in runs written before them).
+  double c_o_max = 0.0, c_o_observable = 0.0;
+  /// The planner's own end (metrics.json "completion"; has_completion false in runs written
+  /// before it and in runs stopped at the paper's rule, completion.end_reason "cutoff").
+  bool has_completion = false, completion_reached = false;
+  double done_t_s = 0.0, done_l_m = 0.0, done_c_o = 0.0, done_c_s = 0.0;
+  int done_n_post = 0;
   std::vector<double> t_s, c_o_t, c_s_t;  ///< the time series
   std::vector<std::pair<std::string, double>> target_coverage;  ///< per target, when the run stopped
   /// C_o or C_s at time t: the sample at or before t up to t_eff, held at the t_eff value after.
@@ -46,6 +53,10 @@ struct MethodSummary {
   size_t runs = 0, finished = 0;
   Stat auc_o, t_eff_s, l_eff_m, n_post, c_o, c_s;
   std::optional<Stat> tokens_k;  ///< methods without VLM use: none ("--")
+  std::optional<Stat> c_o_max, c_o_obs;  ///< none when a run predates them
+  /// The planner's completion over all runs (reached or at the limit): share reached, time,
+  /// distance, postures, C_o, C_s; none when a run predates it.
+  std::optional<Stat> done_share, done_t_s, done_l_m, done_n_post, done_c_o, done_c_s;
   std::vector<double> mean_c_o, std_c_o, mean_c_s, std_c_s;  ///< on the scene's 1 s grid
   std::string median_run_dir;    ///< the run of median final C_o (lower median for even n)
   std::vector<uint64_t> seeds;
@@ -67,6 +78,9 @@ SceneSummary summarizeScene(const std::string& scene, const std::vector<RunRecor
 /// The paper's two tables.
 const std::vector<std::string>& table1Methods();  ///< sedem, sedem-5dof, vlm-at-arrival, pose
 const std::vector<std::string>& table2Methods();  ///< pose, pose-wo-vp, pose-wo-ps, pose-wo-aa
+/// Metric keys tableMarkdown/tableJson know: auc_o, t_eff_s, l_eff_m, n_post, c_o, c_s,
+/// tokens_k (the paper's), c_o_max, c_o_obs (the bound, C_o of the observable surface) and
+/// done_share, done_t_s, done_l_m, done_n_post, done_c_o, done_c_s (the planner's completion).
 
 /// A table as Markdown: our values (mean ± std per method and scene), then beside the paper's
 /// (`paper_json`: the paper data file's table object, may be empty) with the differences.

@@ -77,6 +77,9 @@ class CommandSource {
   /// own end): called once, before the reports above are read, so that a source that keeps
   /// them elsewhere (a planning server) can fetch them.
   virtual void missionEnded() {}
+  /// The robot reads the reports above mid-mission (at the paper's cutoff, when the mission
+  /// goes on to the source's own end): a source that keeps them elsewhere fetches them now.
+  virtual void refreshReports() {}
 };
 
 }  // namespace pose::robot

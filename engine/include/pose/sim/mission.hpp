@@ -3,13 +3,21 @@
 /// the LiDAR scans at its rate from the tilted body, scans go into the occupancy map, and
 /// the coverage metrics are sampled on simulated time (POSE Sec. V-B, DESIGN.md §6).
 ///
-/// Termination (contract): scene coverage C_s > 90 % and grown by < 0.1 points over the
-/// last 30 s, or the 1200 s limit; effective terminal t_eff = start of that last 30 s window
-/// (finished), else the limit. A tour source that runs out first ends the mission there
-/// (finished = false, t_eff = that time) — unless the source settlesAtEnd() (planners) and
-/// C_s is already past the goal: then the robot stands still for one window and the rule
-/// decides. All reported metrics use data
-/// up to t_eff.
+/// Two ends of a mission, both reported (DESIGN.md §6):
+///
+/// The paper's cutoff (contract, the tables use it): scene coverage C_s > 90 % and grown by
+/// < 0.1 points over the last 30 s, or the 1200 s limit; effective terminal t_eff = start of
+/// that last 30 s window (finished), else the limit. A tour source that runs out first ends
+/// the mission there (finished = false, t_eff = that time) — unless the source
+/// settlesAtEnd() (planners) and C_s is already past the goal: then the robot stands still
+/// for one window and the rule decides. Every metric of the paper (MissionMetrics outside
+/// `completion`) uses data up to the cutoff, exactly as if the mission had stopped there.
+///
+/// The planner's own completion: the source has no command left (for a planner: no
+/// frontier and no semantic viewpoint, end reason "exploration_complete"). It needs no
+/// ground truth; it is how `pose robot` and a real robot end. With run_to_completion (the
+/// default) the mission goes on past the cutoff until the source ends or the time limit,
+/// and `completion` holds time, distance, postures and coverage at that end.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -61,6 +69,10 @@ struct MissionOptions {
   bool semantic_mapping = true;
   sensors::FusionOptions fusion;            ///< d_max etc.
   semantic::ObjectMapOptions object_map;    ///< δ_b, N_s; resolution follows resolution_m
+  /// Go on past the paper's cutoff until the source has no command left (or the time
+  /// limit); false: stop at the cutoff, as the paper's runs do (completion then is not
+  /// reached unless the source ended first).
+  bool run_to_completion = true;
 };
 
 struct TimeSample {
@@ -72,6 +84,15 @@ struct TimeSample {
 struct ExecutedPosture {
   double t_s;
   robot::BodyState state;  ///< base pose and the held posture
+};
+
+/// The planner's own end of a mission (metrics.json "completion").
+struct Completion {
+  bool reached = false;     ///< the source completed ("exploration_complete") within the limit
+  std::string end_reason;   ///< the source's endReason(), or "time_limit", or "cutoff" (stopped there)
+  double t_s = 0.0, l_m = 0.0, c_o = 0.0, c_s = 0.0, c_o_observable = 0.0;
+  int n_post = 0;
+  std::vector<double> target_coverage;  ///< per target (truth.targets order)
 };
 
 /// The metrics contract of a run (DESIGN.md §6): everything metrics.json holds outside its
@@ -90,11 +111,17 @@ struct MissionMetrics {
   int n_post = 0;
   double tokens_k = 0.0;   ///< VLM tokens (thousands) of the calls answered by t_eff
   std::optional<robot::VlmReport> vlm;  ///< the source's VLM use (null: it uses none)
-  std::vector<TimeSample> timeseries;   ///< up to t_end
-  std::vector<double> target_coverage;  ///< per target when the loop stopped (truth.targets order)
+  std::vector<TimeSample> timeseries;   ///< the whole mission, to t_end
+  /// Samples of the paper's run: timeseries[0, paper_samples) is what the mission held when
+  /// the rule stopped it (metrics.json "timeseries"); the rest came after the cutoff.
+  size_t paper_samples = 0;
+  // At the paper's cutoff (what the mission had when the rule stopped it):
+  std::vector<double> target_coverage;  ///< per target (truth.targets order)
   size_t collisions = 0;                ///< drives cut short (planners only)
   sensors::FusionStats fusion;          ///< summed over all frames
   size_t frames = 0;                    ///< camera frames rendered
+  size_t objects = 0;                   ///< object models (semantic mapping)
+  Completion completion;                ///< the planner's own end
 };
 
 /// Wall-clock figures of a run (metrics.json "compute"): not part of the determinism contract.

@@ -18,10 +18,12 @@ CycleTimeStats cycleTimeStats(std::vector<double> ms);
 
 /// metrics.json: scene, method, seed, finished, t_eff_s, l_eff_m, n_post, c_o, c_s,
 /// c_o_max (the scene's bound), c_o_observable (C_o over S_o* \ S_o,res at t_eff), tokens_k,
-/// auc_o_own, compute{...}, timeseries[{t, c_o, c_s, dist_m, n_post}], plus end_reason,
-/// per-target coverage and bounds, and ground_truth{...} (how S_o* and the bound came out;
-/// observed_outside_bound > 0 would mean the bound is wrong). `compute` holds the only
-/// wall-clock figures.
+/// auc_o_own, compute{...}, timeseries[{t, c_o, c_s, dist_m, n_post}] (the paper's run, to
+/// where the rule stopped it), plus end_reason, per-target coverage and bounds,
+/// ground_truth{...} (how S_o* and the bound came out; observed_outside_bound > 0 would mean
+/// the bound is wrong) and completion{reached, end_reason, t_s, l_m, n_post, c_o, c_s,
+/// c_o_observable, targets, timeseries_after_cutoff} (the planner's own end). `compute` holds
+/// the only wall-clock figures.
 std::string metricsJson(const MissionResult& r, const GroundTruth& truth);
 /// Top-down view: free floor light, occupied (0.1–2.5 m) dark, unknown grey; targets as
 /// black squares, the path in blue, executed postures as red stars. `px_per_m` scale.
@@ -31,7 +33,7 @@ void writeTopDownPng(const MissionResult& r, const SimWorld& world, const std::f
 /// and the executed postures, for trajectory figures (trajectory.json).
 std::string trajectoryJson(const MissionResult& r, const SimWorld& world);
 
-/// Writes timeseries.csv, topdown.png, trajectory.json, events.log, with semantic mapping
+/// Writes timeseries.csv (the whole mission, both ends), topdown.png, trajectory.json, events.log, with semantic mapping
 /// objects.json, with `clouds` also occupied_voxels.ply and objects.{ply,pcd} (tens of MB in
 /// the large scenes), and metrics.json last — a folder with metrics.json is complete.
 void writeMissionOutputs(const MissionResult& r, const SimWorld& world, const GroundTruth& truth,

@@ -52,6 +52,7 @@ class RemoteTour : public robot::CommandSource {
   std::optional<robot::VlmReport> vlm() const override;
   /// Fetches the planner's report (events, cycle times, VLM use) from the server.
   void missionEnded() override;
+  void refreshReports() override { missionEnded(); }
 
   /// Wall-clock seconds spent in NextCommand calls and in encoding + sending frames.
   double commandWallS() const { return command_wall_s_; }
@@ -63,7 +64,7 @@ class RemoteTour : public robot::CommandSource {
   sim::SpotParams spot_;
   std::vector<std::string> class_names_;
   std::string end_reason_;
-  v1::PlannerReport report_;  // fetched by missionEnded(); empty before
+  v1::PlannerReport report_;  // fetched by missionEnded() / refreshReports(); empty before
   double command_wall_s_ = 0.0, stream_wall_s_ = 0.0;
 };
 
