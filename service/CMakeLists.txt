@@ -11,11 +11,12 @@ add_library(pose_server STATIC server/planning_session.cpp server/session_settin
             server/session_services.cpp server/query_services.cpp server/planning_server.cpp)
 target_include_directories(pose_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pose_server
-  PUBLIC pose_wire pose::methods pose::mapping gRPC::grpc++ nlohmann_json::nlohmann_json
+  PUBLIC pose_wire pose::methods pose::mapping pose::record gRPC::grpc++ nlohmann_json::nlohmann_json
   PRIVATE gRPC::grpc++_reflection pose_warnings)
 
 # The `pose` command line: local verbs, the server (`pose serve`) and the robot (`pose robot`).
 add_executable(pose cli/main.cpp cli/demo_command.cpp cli/tsp_command.cpp cli/bench_local.cpp
+               cli/bench_slurm.cpp cli/bench_slurm_script.cpp cli/bench_backend_options.cpp
                cli/sim_command.cpp cli/bench_command.cpp cli/serve_command.cpp)
 target_include_directories(pose PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pose PRIVATE pose::engine pose_server pose_sim_client CLI11::CLI11 opencv_imgcodecs

@@ -19,8 +19,8 @@ pose_add_test(pose_octomap_peer_test
   SOURCES raycast/octomap_peer_test.cpp
   DEPS pose::sim pose_octomap_peer)
 pose_add_test(pose_sensors_test
-  SOURCES sensors/lidar_model_test.cpp sensors/omni_camera_test.cpp
-  DEPS pose::sensors pose::sim opencv_ccalib)
+  SOURCES sensors/lidar_model_test.cpp sensors/omni_camera_test.cpp sensors/render_parity_test.cpp
+  DEPS pose::sensors pose::sim pose::methods opencv_ccalib)
 pose_add_test(pose_planning_test
   SOURCES planning/tsp_solver_test.cpp planning/tsplib_test.cpp planning/explore_test.cpp
           planning/posture_test.cpp planning/arrival_posture_test.cpp planning/tour_costs_test.cpp
@@ -51,10 +51,53 @@ pose_add_test(pose_eval_test
 add_dependencies(pose_eval_test pose)
 target_compile_definitions(pose_eval_test PRIVATE POSE_BINARY="$<TARGET_FILE:pose>")
 
+# Recordings: our MCAP writer and reader, the mission recorder, the driven track.
+pose_add_test(pose_record_test
+  SOURCES record/mcap_test.cpp record/mission_recording_test.cpp
+  DEPS pose::record pose::methods nlohmann_json::nlohmann_json)
+
+# Independent readers of a mission's outputs (tests/record/*.cjs, *.py), on one short mission
+# (`pose sim --mcap` + run_report.py): the reference MCAP reader (npm @mcap/core, installed once
+# into build/npm with Foxglove's schemas) and headless Chromium opening report.html. Node and
+# Chromium are Debian packages (scripts/install-deps.sh): the tests never skip.
+find_program(POSE_NODE node PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+find_program(POSE_CHROMIUM chromium PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+set(POSE_RECORD_RUN ${CMAKE_CURRENT_BINARY_DIR}/record_mission)
+add_test(NAME record_npm_install
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record/npm_install.sh ${PROJECT_BINARY_DIR}/npm)
+set_tests_properties(record_npm_install PROPERTIES FIXTURES_SETUP pose_npm TIMEOUT 600)
+add_test(NAME record_mission
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record/make_mission.sh $<TARGET_FILE:pose> ${PROJECT_SOURCE_DIR}
+                 ${POSE_RECORD_RUN})
+set_tests_properties(record_mission PROPERTIES FIXTURES_SETUP pose_recorded_mission TIMEOUT 600)
+add_test(NAME record_mcap_reference_reader
+         COMMAND ${POSE_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/record/check_mcap.cjs ${POSE_RECORD_RUN})
+set_tests_properties(record_mcap_reference_reader PROPERTIES
+  FIXTURES_REQUIRED "pose_npm;pose_recorded_mission" TIMEOUT 300
+  ENVIRONMENT "NODE_PATH=${PROJECT_BINARY_DIR}/npm/node_modules")
+add_test(NAME record_report_chromium
+         COMMAND ${POSE_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/record/check_report.cjs ${POSE_RECORD_RUN}/report.html
+                 ${POSE_RECORD_RUN}/report_screenshot.png)
+set_tests_properties(record_report_chromium PROPERTIES
+  FIXTURES_REQUIRED pose_recorded_mission TIMEOUT 300 ENVIRONMENT "POSE_CHROMIUM=${POSE_CHROMIUM}")
+add_test(NAME record_suite_report
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record/make_suite_report.sh ${PROJECT_SOURCE_DIR} ${POSE_RECORD_RUN}
+                 ${CMAKE_CURRENT_BINARY_DIR}/record_suite)
+set_tests_properties(record_suite_report PROPERTIES
+  FIXTURES_REQUIRED pose_recorded_mission FIXTURES_SETUP pose_suite_report TIMEOUT 120)
+add_test(NAME record_suite_report_chromium
+         COMMAND ${POSE_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/record/check_report.cjs
+                 ${CMAKE_CURRENT_BINARY_DIR}/record_suite/report.html)
+set_tests_properties(record_suite_report_chromium PROPERTIES
+  FIXTURES_REQUIRED pose_suite_report TIMEOUT 300 ENVIRONMENT "POSE_CHROMIUM=${POSE_CHROMIUM}")
+add_test(NAME record_report_data
+         COMMAND ${POSE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/record/check_report_data.py ${POSE_RECORD_RUN})
+set_tests_properties(record_report_data PROPERTIES FIXTURES_REQUIRED pose_recorded_mission TIMEOUT 120)
+
 # The planning service: every RPC on loopback, missions through the server, restart.
 pose_add_test(pose_service_test
   SOURCES service/service_rpc_test.cpp service/service_mission_test.cpp service/wire_fuzz_test.cpp
-          service/arrival_test.cpp
+          service/arrival_test.cpp service/service_recording_test.cpp
   DEPS pose_server pose_sim_client nlohmann_json::nlohmann_json)
 add_dependencies(pose_service_test pose)
 target_compile_definitions(pose_service_test PRIVATE POSE_BINARY="$<TARGET_FILE:pose>"
@@ -79,3 +122,28 @@ add_test(NAME pose_install_test
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.sh ${PROJECT_BINARY_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/tmp/install_test)
 set_tests_properties(pose_install_test PROPERTIES TIMEOUT 900)
+
+# The Slurm backend of `pose bench` against a real Slurm: a private single-node cluster
+# (tests/slurm/cluster.sh: munged, slurmctld, slurmd on loopback, Debian's packages from
+# scripts/install-deps.sh) started before the tests that need it and stopped after them.
+# Its run folder must be short (munge's socket path is limited to 108 bytes), so it lives in
+# /tmp under a name fixed by this build folder.
+string(MD5 pose_slurm_hash "${PROJECT_BINARY_DIR}")
+string(SUBSTRING "${pose_slurm_hash}" 0 8 pose_slurm_hash)
+set(POSE_SLURM_RUN_DIR "/tmp/pose-slurm-${pose_slurm_hash}")
+add_test(NAME pose_slurm_cluster_start
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/cluster.sh start ${POSE_SLURM_RUN_DIR})
+set_tests_properties(pose_slurm_cluster_start PROPERTIES FIXTURES_SETUP pose_slurm_cluster TIMEOUT 120)
+add_test(NAME pose_slurm_cluster_stop
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/cluster.sh stop ${POSE_SLURM_RUN_DIR})
+set_tests_properties(pose_slurm_cluster_stop PROPERTIES FIXTURES_CLEANUP pose_slurm_cluster TIMEOUT 120)
+add_executable(pose_slurm_test slurm/slurm_backend_test.cpp)
+target_include_directories(pose_slurm_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pose_slurm_test PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json pose_warnings)
+add_dependencies(pose_slurm_test pose)
+target_compile_definitions(pose_slurm_test PRIVATE POSE_BINARY="$<TARGET_FILE:pose>"
+                           POSE_SLURM_CONF="${POSE_SLURM_RUN_DIR}/slurm.conf"
+                           POSE_SLURM_DATA="${CMAKE_CURRENT_SOURCE_DIR}/slurm/data")
+gtest_discover_tests(pose_slurm_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES ENVIRONMENT "POSE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp"
+                                FIXTURES_REQUIRED pose_slurm_cluster TIMEOUT 900)

@@ -19,6 +19,7 @@
 #include "pose/map/map_export.hpp"
 #include "pose/methods/methods.hpp"
 #include "pose/params/parameter_set.hpp"
+#include "pose/record/mission_recorder.hpp"
 #include "pose/sim/mission_output.hpp"
 
 namespace pose::cli {
@@ -101,9 +102,11 @@ MissionSource remoteSource(const SimArgs& a, const sim::SimWorld& world, const m
   v1::OpenSessionRequest open =
       client::openRequestFor(world, profile, a.robot_name, a.method, a.seed, options, a.vlm_provider);
   open.set_parameters_yaml(parameters_yaml);
+  open.set_record_mcap(a.server_record);
   const v1::Session session = m.rpc->open(open);
   std::printf("planning server %s: session %s (robot %s, method %s)\n", a.server.c_str(), session.session_id().c_str(),
               session.robot_name().c_str(), session.method().c_str());
+  if (!session.recording_path().empty()) std::printf("  the server records it to %s\n", session.recording_path().c_str());
   auto tour = std::make_unique<client::RemoteTour>(*m.rpc, a.method, profile.spot, world.class_names);
   m.remote = tour.get();
   if (!a.record_dir.empty()) m.recorder = std::make_unique<client::FrameRecorder>(a.record_dir, open);
@@ -157,6 +160,16 @@ sim::MissionHooks missionHooks(const SimArgs& a, MissionSource* m) {
   };
   if (m->remote != nullptr) hooks.on_frame = m->remote->frameHook(m->recorder.get());
   return hooks;
+}
+
+void finishRecording(const SimArgs& a, const sim::MissionResult& r, record::MissionRecorder& mcap) {
+  mcap.finish(r);
+  const record::MissionRecordingStats& st = mcap.stats();
+  std::printf("recorded %llu messages (%llu scans, %llu panoramas, %llu postures) in %s: %.1f MB, %.1f s to encode and write\n",
+              static_cast<unsigned long long>(st.file.messages), static_cast<unsigned long long>(st.count("/lidar/points")),
+              static_cast<unsigned long long>(st.count("/camera/panorama")),
+              static_cast<unsigned long long>(st.count("/robot/posture")), a.mcap_path.c_str(),
+              static_cast<double>(st.file.bytes) / 1e6, st.wall_s);
 }
 
 /// pose robot: what the server holds after the mission; closes the session.
@@ -250,9 +263,15 @@ int runSim(const SimArgs& a) {
               "(C_o max %.3f); scene volume V = %zu voxels from %zu sweep poses\n",
               truth.targets.size(), truth.targetVoxels(), truth.observableVoxels(), truth.stats.oracle_positions,
               truth.coMax(), truth.scene_volume_voxels, truth.sweep_poses);
-  const sim::MissionHooks hooks = missionHooks(a, &m);
+  sim::MissionHooks hooks = missionHooks(a, &m);
+  std::unique_ptr<record::MissionRecorder> mcap;
+  if (!a.mcap_path.empty()) {
+    mcap = std::make_unique<record::MissionRecorder>(a.mcap_path, profile.spot, world.class_names);
+    hooks = mcap->hooks(hooks);
+  }
   const sim::MissionResult r = sim::runMission(world, truth, profile.spot, *m.source, options, hooks);
   if (isatty(fileno(stdout)) != 0) std::printf("\n");
+  if (mcap) finishRecording(a, r, *mcap);
   if (m.rpc) finishRemote(a, r, m);
   sim::writeMissionOutputs(r, world, truth, a.out_dir, !a.no_clouds);
   printPlanner(r, a, m.rpc != nullptr);
@@ -306,6 +325,9 @@ void addSimOptions(CLI::App* cmd, SimArgs* a) {
                   "model) | openai | record | replay (or POSE_VLM_PROVIDER)");
   cmd->add_option("--vlm-url", a->vlm_url, "OpenAI-compatible base URL, e.g. http://127.0.0.1:8080/v1 (or POSE_VLM_BASE_URL)");
   cmd->add_option("--vlm-cache", a->vlm_cache, "record/replay JSONL cache (or POSE_VLM_CACHE)");
+  cmd->add_option("--mcap", a->mcap_path,
+                  "also record the mission to this MCAP file (scans, panoramas, poses, objects, planner events; "
+                  "opens in Foxglove)");
 }
 
 void addRobotOptions(CLI::App* cmd, SimArgs* a) {
@@ -316,6 +338,8 @@ void addRobotOptions(CLI::App* cmd, SimArgs* a) {
   cmd->add_option("--record", a->record_dir, "also write every frame sent to this folder");
   cmd->add_option("--replay", a->replay_dir, "stream a recorded folder instead of running a mission");
   cmd->add_flag("--save-snapshot", a->save_snapshot, "ask the server to keep this robot's map when done");
+  cmd->add_flag("--server-record", a->server_record,
+                "ask the server to record the session to <its --state-dir>/recordings/<session>.mcap");
 }
 
 CommandRunner addRobotCommand(CLI::App& app) {

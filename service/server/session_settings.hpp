@@ -19,6 +19,8 @@ struct SessionSettings {
   bool occupancy_only = false;
   /// VLM calls are saved under this folder ("" = not saved).
   std::string vlm_log_dir;
+  /// The session is recorded to this MCAP file (OpenSession.record_mcap; "" = not recorded).
+  std::string recording_path;
 
   const std::string& profile() const { return brief.profile.name; }
   /// The mapping step's options: the profile's, with the request's panorama size, class

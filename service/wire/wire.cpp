@@ -358,12 +358,13 @@ DecodedFrame decodeFrame(const v1::SensorFrame& f, const FrameFormat& format) {
     throw InvalidArgument("mission_time_s must be finite and >= 0");
   }
   d.t_s = f.mission_time_s();
-  if (f.has_body_pose()) (void)fromWire(f.body_pose(), "body_pose");  // validated, not needed to map
+  if (f.has_body_pose()) d.T_W_B = fromWire(f.body_pose(), "body_pose");
   if (f.has_cloud()) {
     d.has_cloud = true;
     d.points_W = decodePoints(f.cloud(), "cloud");
     if (!f.cloud().has_sensor_pose()) throw InvalidArgument("cloud.sensor_pose is not set (the rays' origin)");
-    d.origin_W = fromWire(f.cloud().sensor_pose(), "cloud.sensor_pose").translation();
+    d.T_W_L = fromWire(f.cloud().sensor_pose(), "cloud.sensor_pose");
+    d.origin_W = d.T_W_L.translation();
   }
   if (f.images_size() > 0) {
     const v1::Image& im = f.images(0);
