@@ -196,7 +196,9 @@ TEST(SuiteEndToEnd, TinySuiteTablesMatchTheRunFiles) {
     for (const R& r : rs) {
       done_t.push_back(r.m["completion"]["t_s"].get<double>());
       done_co.push_back(r.m["completion"]["c_o"].get<double>());
-      EXPECT_GE(done_t.back(), r.t_eff) << method;  // the planner's end is never before the paper's cutoff
+      // The planner's end comes at most one plateau window before t_eff (the window's start):
+      // a planner that ends first stands still until the rule fires.
+      EXPECT_GE(done_t.back(), r.t_eff - 30.0 - 1e-9) << method;
       // C_o(t): the sample at or before t, held at its t_eff value; trapezoids on 1 s steps.
       auto at = [&](double t) {
         double v = 0.0;
