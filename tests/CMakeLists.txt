@@ -40,7 +40,8 @@ target_compile_definitions(pose_planning_test PRIVATE
                            POSE_TSP_CORPUS="${PROJECT_SOURCE_DIR}/bench/data/planner_tsp_corpus.txt"
                            POSE_TSP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/planning/data")
 pose_add_test(pose_sim_test
-  SOURCES sim/scene_test.cpp sim/mission_test.cpp
+  SOURCES sim/scene_test.cpp sim/mission_test.cpp sim/ground_truth_test.cpp
+          sim/mesh_import_test.cpp
   DEPS pose::sim pose::methods nlohmann_json::nlohmann_json)
 pose_add_test(pose_semantic_test
   SOURCES semantic/fusion_test.cpp semantic/object_map_test.cpp
@@ -50,6 +51,7 @@ pose_add_test(pose_params_test
   DEPS pose::methods)
 pose_add_test(pose_methods_test
   SOURCES methods/sedem_mission_test.cpp methods/registry_test.cpp methods/candidate_postures_test.cpp
+          methods/mission_ends_test.cpp
   DEPS pose::methods nlohmann_json::nlohmann_json)
 pose_add_test(pose_methods_vlm_test
   SOURCES methods/vlm_methods_test.cpp

@@ -76,3 +76,5 @@ ground_truth:                   # the reference sweep that defines the observabl
   sweep_spacing_m: 2.0         # ours: grid of collision-free level poses
   sweep_channels: 32           # the mission LiDAR's default geometry
   sweep_columns: 512
+  oracle_spacing_m: 0.25       # ours: reachable base positions of the observability oracle (S_o,res)
+  flood_cell_m: 0.05           # ours: cells of the exterior flood fill (half the map voxel)

@@ -40,6 +40,7 @@ struct BenchArgs {
   std::string params_file;   // passed to every run (pose sim --params)
   bool no_figures = false;
   bool keep_clouds = false;  // runs skip their PLY/PCD clouds unless asked (~50 MB a warehouse run)
+  bool stop_at_cutoff = false;  // runs end at the paper's rule (pose sim --stop-at-cutoff)
   std::string backend = "local";  // local | slurm
   SlurmOptions slurm;             // --backend slurm only
 };
@@ -90,7 +91,7 @@ void validateBackendOptions(const BenchArgs& a);
 /// "4m05s" or "1h02m".
 std::string formatDuration(double seconds);
 
-/// Aggregates every finished run of the suite's jobs into out_dir: table1/2.{md,json},
+/// Aggregates every finished run of the suite's jobs into out_dir: table1/2/3.{md,json},
 /// suite.json, bench_run.json, machine_shop.md (when run) and, unless no_figures, the
 /// figures and report.html. Throws Error when no run has finished.
 void aggregateSuite(const BenchArgs& a, const BackendResult& backend, size_t total);

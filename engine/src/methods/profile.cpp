@@ -1,5 +1,7 @@
 #include "pose/methods/profile.hpp"
 
+#include <algorithm>
+
 #include "pose/core/error.hpp"
 
 namespace pose::methods {
@@ -85,6 +87,12 @@ Profile buildProfile(const params::ParameterSet& parameters) {
   g.sweep_lidar.columns = p.integer("ground_truth.sweep_columns");
   g.sweep_lidar.elevation_min_rad = -half_fov_rad;
   g.sweep_lidar.elevation_max_rad = half_fov_rad;
+  g.oracle_spacing_m = positive(p, "ground_truth.oracle_spacing_m");
+  g.flood_cell_m = positive(p, "ground_truth.flood_cell_m");
+  g.range_noise_std_m = m.lidar.range_noise_std_m;
+  // Object-model C_o counts returns within d_max of the camera: at most d_max plus the
+  // camera's offset from the LiDAR (DESIGN.md §6). Without semantic mapping: ρ_max.
+  g.observe_range_m = std::min(rho_max_m, d_max_m + (out.spot.camera_offset_B - out.spot.lidar_offset_B).norm());
 
   mapping::FrameMapperOptions& f = out.mapping;
   f.resolution_m = resolution_m;

@@ -50,6 +50,8 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
   j["n_post"] = r.metrics.n_post;
   j["c_o"] = r.metrics.c_o;
   j["c_s"] = r.metrics.c_s;
+  j["c_o_max"] = truth.coMax();
+  j["c_o_observable"] = r.metrics.c_o_observable;
   j["tokens_k"] = r.metrics.tokens_k;
   if (r.metrics.vlm) {
     j["vlm"] = {{"provider", r.metrics.vlm->provider},
@@ -70,9 +72,27 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
     targets.push_back({{"name", truth.targets[i].name},
                        {"instance_id", truth.targets[i].instance_id},
                        {"surface_voxels", truth.targets[i].voxels.size()},
-                       {"coverage_at_end", i < r.metrics.target_coverage.size() ? r.metrics.target_coverage[i] : 0.0}});
+                       {"coverage_at_end", i < r.metrics.target_coverage.size() ? r.metrics.target_coverage[i] : 0.0},
+                       {"observable_voxels", truth.targets[i].observable_voxels},
+                       {"c_o_max", truth.targets[i].coMax()}});
   }
   j["targets"] = targets;
+  const GroundTruthStats& g = truth.stats;
+  j["ground_truth"] = {{"surface_voxels", truth.targetVoxels()},
+                       {"observable_voxels", truth.observableVoxels()},
+                       {"c_o_max", truth.coMax()},
+                       {"c_o_max_noise_free", g.c_o_max_noise_free},
+                       {"observe_range_m", g.observe_range_m},
+                       {"oracle_positions", g.oracle_positions},
+                       {"mesh_components_closed", g.closed_components},
+                       {"mesh_components_open", g.open_components},
+                       {"flood_cell_m", g.flood_cell_m},
+                       {"exterior_cells", g.exterior_cells},
+                       {"samples", g.samples},
+                       {"samples_in_solid", g.samples_in_solid},
+                       {"samples_enclosed", g.samples_enclosed},
+                       {"samples_unresolved", g.samples_unresolved},
+                       {"observed_outside_bound", r.metrics.observed_outside_bound}};
   j["scene_volume_voxels"] = truth.scene_volume_voxels;
   j["c_o_source"] = r.outputs.objects ? "object_models" : "occupancy_map";
   const sensors::FusionStats& f = r.metrics.fusion;
@@ -83,7 +103,7 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
                  {"accepted", f.accepted},       {"in_small_masks", f.in_small_masks},
                  {"masks", f.masks},             {"masks_unknown_class", f.masks_unknown_class},
                  {"masks_empty", f.masks_empty}, {"masks_few_points", f.masks_few_points},
-                 {"objects", r.outputs.objects ? r.outputs.objects->objects().size() : 0}};
+                 {"objects", r.metrics.objects}};
   const double sim_s = r.metrics.t_end_s;
   j["compute"] = {{"wall_s", r.compute.wall_s},
                   {"sim_s", sim_s},
@@ -91,6 +111,8 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
                   {"lidar_s", r.compute.lidar_s},
                   {"insert_s", r.compute.insert_s},
                   {"coverage_s", r.compute.coverage_s},
+                  {"ground_truth_s", {{"flood_fill", g.solids_s}, {"surface", g.surface_s},
+                                      {"observable", g.observable_s}, {"scene_volume", g.volume_s}}},
                   {"camera_s", r.compute.camera_s},
                   {"semantic_s", r.compute.semantic_s},
                   {"frames", r.metrics.frames},
@@ -101,11 +123,34 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
     j["compute"]["planner"] = {{"cycles", c.cycles}, {"mean_ms", c.mean_ms}, {"p95_ms", c.p95_ms}, {"max_ms", c.max_ms}};
   }
   j["collisions"] = r.metrics.collisions;
-  nlohmann::ordered_json series = nlohmann::ordered_json::array();
-  for (const TimeSample& s : r.metrics.timeseries) {
-    series.push_back({{"t", s.t_s}, {"c_o", s.c_o}, {"c_s", s.c_s}, {"dist_m", s.dist_m}, {"n_post", s.n_post}});
+  // The paper's run up to where the rule stopped it; the samples after it go with the
+  // completion.
+  const std::vector<TimeSample>& all = r.metrics.timeseries;
+  const size_t paper = std::min(r.metrics.paper_samples, all.size());
+  auto samples = [&](size_t from, size_t to) {
+    nlohmann::ordered_json series = nlohmann::ordered_json::array();
+    for (size_t i = from; i < to; ++i) {
+      const TimeSample& s = all[i];
+      series.push_back({{"t", s.t_s}, {"c_o", s.c_o}, {"c_s", s.c_s}, {"dist_m", s.dist_m}, {"n_post", s.n_post}});
+    }
+    return series;
+  };
+  const Completion& c = r.metrics.completion;
+  nlohmann::ordered_json per_target = nlohmann::ordered_json::array();
+  for (size_t i = 0; i < truth.targets.size() && i < c.target_coverage.size(); ++i) {
+    per_target.push_back({{"name", truth.targets[i].name}, {"coverage", c.target_coverage[i]}});
   }
-  j["timeseries"] = series;
+  j["completion"] = {{"reached", c.reached},
+                     {"end_reason", c.end_reason},
+                     {"t_s", c.t_s},
+                     {"l_m", c.l_m},
+                     {"n_post", c.n_post},
+                     {"c_o", c.c_o},
+                     {"c_s", c.c_s},
+                     {"c_o_observable", c.c_o_observable},
+                     {"targets", per_target},
+                     {"timeseries_after_cutoff", samples(paper, all.size())}};
+  j["timeseries"] = samples(0, paper);
   return j.dump(2) + "\n";
 }
 
