@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <string>
 
 #include "common/sim_worlds.hpp"
 #include "common/test_tmp.hpp"
@@ -38,7 +39,9 @@ const MappedHall& mappedHall() {
     h->options.time_limit_s = 60.0;
     auto tour = methods::makePlannerTour("pose", h->world, spot, 1, {}, false);
     h->result = sim::runMission(h->world, truth, spot, *tour, h->options);
-    h->snapshot = freshTmpDir("arrival_snapshot");
+    // One folder per test: ctest runs this file's tests as parallel processes.
+    h->snapshot = freshTmpDir(std::string("arrival_snapshot_") +
+                              ::testing::UnitTest::GetInstance()->current_test_info()->name());
     map::saveSnapshot(*h->result.outputs.map, h->snapshot / "map.posemap");
     std::ofstream(h->snapshot / "objects.poseobj", std::ios::binary) << semantic::encodeObjects(*h->result.outputs.objects);
     size_t most = 0;
