@@ -136,6 +136,12 @@ add_test(NAME pose_behaviour_golden
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/behaviour/check_golden.sh $<TARGET_FILE:pose>
                  ${CMAKE_CURRENT_BINARY_DIR}/tmp/behaviour_golden)
 set_tests_properties(pose_behaviour_golden PROPERTIES TIMEOUT 900)
+# The same missions forced onto the portable scalar path, as on a CPU without AVX2: every
+# SIMD path gives bit-identical maps and query results, so the same locked metrics.
+add_test(NAME pose_behaviour_golden_scalar
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/behaviour/check_golden.sh $<TARGET_FILE:pose>
+                 ${CMAKE_CURRENT_BINARY_DIR}/tmp/behaviour_golden_scalar)
+set_tests_properties(pose_behaviour_golden_scalar PROPERTIES TIMEOUT 900 ENVIRONMENT POSE_SIMD=scalar)
 
 # The installed CMake package, tried as a new user would (engine and robot-client consumers).
 add_test(NAME pose_install_test
