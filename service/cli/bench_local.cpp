@@ -21,15 +21,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-std::string lastLineStarting(const fs::path& log, const std::string& prefix) {
-  std::ifstream in(log);
-  std::string line, found;
-  while (std::getline(in, line)) {
-    if (line.rfind(prefix, 0) == 0) found = line;
-  }
-  return found;
-}
-
 /// Starts `pose sim` for a job with stdout/stderr into the run folder.
 pid_t spawn(const Job& j, const BenchArgs& a) {
   fs::create_directories(j.dir);
@@ -76,6 +67,15 @@ class Progress {
 };
 
 }  // namespace
+
+std::string lastLineStarting(const fs::path& log, const std::string& prefix) {
+  std::ifstream in(log);
+  std::string line, found;
+  while (std::getline(in, line)) {
+    if (line.rfind(prefix, 0) == 0) found = line;
+  }
+  return found;
+}
 
 std::string formatDuration(double s) {
   char b[32];

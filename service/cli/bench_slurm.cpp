@@ -72,15 +72,6 @@ std::string jobName(const Job& j) {
   return fs::path(j.scene).stem().string() + " " + j.method + " seed " + std::to_string(j.seed);
 }
 
-std::string lastLineStarting(const fs::path& log, const std::string& prefix) {
-  std::ifstream in(log);
-  std::string line, found;
-  while (std::getline(in, line)) {
-    if (line.rfind(prefix, 0) == 0) found = line;
-  }
-  return found;
-}
-
 /// The pose binary the tasks run: the option, else this executable.
 std::string poseBinary(const BenchArgs& a) {
   if (!a.slurm.pose_binary.empty()) return a.slurm.pose_binary;

@@ -91,6 +91,10 @@ void validateBackendOptions(const BenchArgs& a);
 /// "4m05s" or "1h02m".
 std::string formatDuration(double seconds);
 
+/// The last line of `log` that starts with `prefix` ("" when none): a run's "end: " or
+/// "pose: " line, read by both backends.
+std::string lastLineStarting(const std::filesystem::path& log, const std::string& prefix);
+
 /// Aggregates every finished run of the suite's jobs into out_dir: table1/2/3.{md,json},
 /// suite.json, bench_run.json, machine_shop.md (when run) and, unless no_figures, the
 /// figures and report.html. Throws Error when no run has finished.
