@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "pose/map/map_snapshot.hpp"
+#include "rpc_dispatch.hpp"
 #include "server/frame_log.hpp"
 #include "server/planning_session.hpp"
 #include "server/session_settings.hpp"
@@ -66,16 +67,9 @@ v1::SensorFrame cameraFrame() {
   return f;
 }
 
+/// The harness's session request, with a parameter override so the seed covers that field.
 v1::OpenSessionRequest openRequest(const std::string& robot) {
-  v1::OpenSessionRequest r;
-  r.set_robot_name(robot);
-  r.set_method("sedem");
-  *r.mutable_exploration_bounds() = wire::toWire(AlignedBox3d(Vector3d(0, 0, 0), Vector3d(10, 10, 3)));
-  r.add_class_names("background");
-  r.add_class_names("machine");
-  r.add_target_classes("machine");
-  r.set_panorama_width(64);
-  r.set_panorama_height(32);
+  v1::OpenSessionRequest r = fuzz::sessionRequest(robot);
   r.set_parameters_yaml("map:\n  ray_range_m: 6.0\n");
   return r;
 }

@@ -162,7 +162,7 @@ TEST(CandidatePostures, TheCandidateTableListsEachCandidatesPostureAndGains) {
     mine.push_back(c);
     postures.push_back(*c.posture);
   }
-  const auto rows = planning::candidateTable(map, *object, mine, postures, planner.sectors(), planner.config().posture,
+  const auto rows = planning::candidateTable(map, *object, mine, planner.sectors(), planner.config().posture,
                                              planner.config().semantic, planner.robot().lidar_height_m);
   ASSERT_EQ(rows.size(), mine.size());
   bool some_tilted = false;

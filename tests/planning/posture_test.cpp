@@ -339,7 +339,10 @@ TEST(CandidateTable, ReachHeightsTiltedScoresAndSectorStates) {
   nose_up.pitch_rad = -30 * kDegToRad;
   SectorBook book;
   book.retire(1, 4);
-  const auto rows = candidateTable(m, model, {v, v}, {level, nose_up}, book, grid, view, 0.7);
+  SemanticCandidate level_v = v, nose_up_v = v;
+  level_v.posture = level;
+  nose_up_v.posture = nose_up;
+  const auto rows = candidateTable(m, model, {level_v, nose_up_v}, book, grid, view, 0.7);
   ASSERT_EQ(rows.size(), 2u);
   const CandidateRow& r = rows[0];
   EXPECT_FALSE(r.sector_open);

@@ -8,16 +8,14 @@
 namespace pose::planning {
 
 std::vector<CandidateRow> candidateTable(const map::OccupancyMap& map, const semantic::ObjectModel& object,
-                                         const std::vector<SemanticCandidate>& candidates,
-                                         const std::vector<PostureGains>& postures, const SectorBook& book,
+                                         const std::vector<SemanticCandidate>& candidates, const SectorBook& book,
                                          const PostureGridOptions& grid, const SemanticViewpointOptions& view,
                                          double sensor_height_m) {
   const std::vector<map::VoxelKey> voxels = object.voxels();
   const Vector3d c = object.centroid();
   const AlignedBox3d box = object.box();
   std::vector<CandidateRow> rows;
-  for (size_t i = 0; i < candidates.size(); ++i) {
-    const SemanticCandidate& v = candidates[i];
+  for (const SemanticCandidate& v : candidates) {
     CandidateRow row;
     row.object_id = v.object_id;
     row.id = v.id;
@@ -32,8 +30,8 @@ std::vector<CandidateRow> candidateTable(const map::OccupancyMap& map, const sem
       const double el = std::min(grid.half_fov_rad - pitch, 89.0 * kDegToRad);
       row.reach_height_m.push_back(std::clamp(sensor_height_m + r * std::tan(el), box.min().z(), box.max().z()));
     }
-    if (i < postures.size()) {
-      const PostureGains& g = postures[i];
+    if (v.posture) {
+      const PostureGains& g = *v.posture;
       row.level_gain = g.level_gain;
       row.posture_gain = g.best >= 0 && static_cast<size_t>(g.best) < g.gains.size() && g.adopt
                              ? g.gains[static_cast<size_t>(g.best)]

@@ -129,9 +129,7 @@ ConsultFacts SessionManager::facts(const planning::PruningContext& ctx, const se
   f.max_keep = config_.session.max_keep;
   // The table: S(v), the band reach per pitch, and each candidate's posture from sampling
   // (eq. 4, set by the planning cycle for the pose-aware methods; level otherwise).
-  std::vector<planning::PostureGains> postures;
-  for (const planning::SemanticCandidate& c : candidates) postures.push_back(c.posture.value_or(planning::PostureGains{}));
-  f.table = planning::candidateTable(ctx.map, object, candidates, postures, ctx.sectors, config_.posture, config_.view,
+  f.table = planning::candidateTable(ctx.map, object, candidates, ctx.sectors, config_.posture, config_.view,
                                      config_.geometry.lidar_height_m);
   const std::vector<SectorImage> tinted = tintedSectorImages(ctx.map, object, panorama_, config_.inputs);
   int mask = 0, tint = 0;

@@ -30,12 +30,11 @@ struct CandidateRow {
   bool sector_open = true;
 };
 
-/// Rows for one object's candidates; `postures` (parallel to `candidates`, or empty: all
-/// level) gives each candidate's adopted posture; the tilted score is S(v) over the voxels
+/// Rows for one object's candidates, each with the posture it carries from the planning
+/// cycle (SemanticCandidate::posture; none: level); the tilted score is S(v) over the voxels
 /// inside that posture's LiDAR band (visibilityScore with a band).
 std::vector<CandidateRow> candidateTable(const map::OccupancyMap& map, const semantic::ObjectModel& object,
-                                         const std::vector<SemanticCandidate>& candidates,
-                                         const std::vector<PostureGains>& postures, const SectorBook& book,
+                                         const std::vector<SemanticCandidate>& candidates, const SectorBook& book,
                                          const PostureGridOptions& grid, const SemanticViewpointOptions& view,
                                          double sensor_height_m);
 
