@@ -2,6 +2,7 @@
 // (eqs. 5-8) against a brute-force search.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -107,6 +108,38 @@ TEST(PostureGrid, SharedRaysGiveTheReferenceCountsOnEverySimdPath) {
       }
     }
     unsetenv("POSE_SIMD");
+  }
+}
+
+TEST(PostureGrid, ReachSetsAreTheAdoptedPosturesVoxels) {
+  const AlignedBox3d object(Vector3d(4.0, -1.0, 0.0), Vector3d(6.0, 1.0, 3.5));
+  const map::OccupancyMap m = randomMap(7, AlignedBox3d(Vector3d(0.5, -3, 0), Vector3d(7.5, 3, 5)), 0.01, 0.5);
+  const std::vector<PostureQuery> qs = {{Vector3d(0.0, 0.2, 0.7), 0.05, object}, {Vector3d(3.7, -0.4, 0.7), -0.6, object}};
+  PostureGridOptions o;
+  const std::vector<PostureGains> plain = evaluatePostureGrid(m, qs, o);
+  o.reach_sets = true;
+  const std::vector<PostureGains> with = evaluatePostureGrid(m, qs, o);
+  const AlignedBox3d box = inflatedBox(object, o);
+  for (size_t i = 0; i < qs.size(); ++i) {
+    expectSameGains(with[i], plain[i]);  // the reach sets change no count
+    EXPECT_TRUE(plain[i].reach_keys.empty());
+    // The adopted posture's voxels: G of that posture of them, each unknown, in the box, once.
+    const size_t nr = o.rolls_rad.size();
+    size_t adopted = 0;
+    if (with[i].adopt) {
+      adopted = static_cast<size_t>(with[i].best);
+    } else {
+      while (!(o.pitches_rad[adopted / nr] == 0.0 && o.rolls_rad[adopted % nr] == 0.0)) ++adopted;
+    }
+    EXPECT_EQ(with[i].reach_keys.size(), with[i].gains[adopted]) << i;
+    EXPECT_GT(with[i].reach_keys.size(), 0u);
+    EXPECT_TRUE(std::is_sorted(with[i].reach_keys.begin(), with[i].reach_keys.end()));
+    EXPECT_EQ(std::adjacent_find(with[i].reach_keys.begin(), with[i].reach_keys.end()), with[i].reach_keys.end());
+    for (uint64_t packed : with[i].reach_keys) {
+      const map::VoxelKey k = map::unpackVoxelKey(packed);
+      EXPECT_EQ(m.state(k), map::VoxelState::kUnknown);
+      EXPECT_TRUE(box.contains(m.centerOf(k))) << k.transpose();
+    }
   }
 }
 

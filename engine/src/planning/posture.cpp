@@ -143,6 +143,31 @@ void finish(PostureGains* g, const PostureGridOptions& o) {
   }
 }
 
+/// The grid index of the posture eq. (4) adopts (the argmax if adopted, else level; −1
+/// when neither: a grid without the level posture whose argmax does not beat 0).
+int adoptedIndex(const PostureGains& g, const PostureGridOptions& o) {
+  if (g.adopt) return g.best;
+  const size_t nr = o.rolls_rad.size();
+  for (size_t i = 0; i < g.gains.size(); ++i) {
+    if (o.pitches_rad[i / nr] == 0.0 && o.rolls_rad[i % nr] == 0.0) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+/// The packed keys of the box voxels whose mask has `bit`, ascending.
+std::vector<uint64_t> reachKeys(const std::vector<uint32_t>& voxel_masks, uint32_t bit, const BoxIndex& box) {
+  std::vector<uint64_t> keys;
+  for (size_t i = 0; i < voxel_masks.size(); ++i) {
+    if ((voxel_masks[i] & bit) == 0) continue;
+    const int x = static_cast<int>(i % static_cast<size_t>(box.nx));
+    const int y = static_cast<int>(i / static_cast<size_t>(box.nx) % static_cast<size_t>(box.ny));
+    const int z = static_cast<int>(i / (static_cast<size_t>(box.nx) * static_cast<size_t>(box.ny)));
+    keys.push_back(map::packVoxelKey(box.lo + map::VoxelKey(x, y, z)));
+  }
+  std::sort(keys.begin(), keys.end());
+  return keys;
+}
+
 /// The sensor must have a voxel key (and rays from it keys along their range).
 void requireSensorInRange(const map::OccupancyMap& map, const Vector3d& sensor_W) {
   map::VoxelKey key;
@@ -222,12 +247,24 @@ PostureGains evaluateInRegion(const map::OccupancyMap& map, const PostureRegion&
     const std::vector<Vector3d> axes = bandAxes(q, o);
     const double sin_fov = std::sin(o.half_fov_rad);
     std::vector<uint32_t> voxel_masks;
+    size_t held = 0;  // the first posture of the pass voxel_masks holds
     for (size_t first = 0; first < axes.size(); first += 32) {
       const std::vector<uint32_t> masks = bandMasks(rays.dirs, axes, first, sin_fov);
       castPostureRays(map, region, q.sensor_W, rays, masks, box, &voxel_masks);
+      held = first;
       const std::array<size_t, 32> counts = countBits(voxel_masks);
       for (size_t p = 0; p < std::min<size_t>(32, axes.size() - first); ++p) g.gains[first + p] = counts[p];
     }
+    finish(&g, o);
+    if (o.reach_sets) {
+      const int a = adoptedIndex(g, o);
+      if (a >= 0) {
+        const size_t pass = static_cast<size_t>(a) / 32 * 32;
+        if (pass != held) castPostureRays(map, region, q.sensor_W, rays, bandMasks(rays.dirs, axes, pass, sin_fov), box, &voxel_masks);
+        g.reach_keys = reachKeys(voxel_masks, uint32_t{1} << (static_cast<size_t>(a) - pass), box);
+      }
+    }
+    return g;
   }
   finish(&g, o);
   return g;

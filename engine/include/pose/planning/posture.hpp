@@ -31,6 +31,9 @@ struct PostureGridOptions {
   double elevation_step_rad = 45.0 * kDegToRad / 63.0;
   double range_m = 8.0;                           ///< ρ_max
   double box_inflation_m = 0.5;                   ///< δ_b (0: sedem-5dof's uninflated box)
+  /// Also return the reach set of each query's adopted posture (PostureGains::reach_keys):
+  /// what the coverage-driven verdicts (vlm::GeometricProvider) weigh. Off for the RPC.
+  bool reach_sets = false;
 };
 
 /// One candidate: sensor position when level, base yaw, and the object's box.
@@ -48,6 +51,10 @@ struct PostureGains {
   bool adopt = false;      ///< eq. (4): G(θ*, φ*) > G0
   double pitch_rad = 0.0, roll_rad = 0.0;  ///< the adopted posture (level if not adopted)
   size_t rays_cast = 0;    ///< directions cast (each once)
+  /// With PostureGridOptions::reach_sets: the unknown voxels of the inflated box that the
+  /// adopted posture (θ*, φ* if adopted, else level) reaches, as map::packVoxelKey codes,
+  /// ascending; reach_keys.size() is that posture's G. Empty otherwise.
+  std::vector<uint64_t> reach_keys;
 };
 
 /// Evaluates the whole Θ × Φ grid for each query (the EvaluatePostureGrid RPC's kernel).
