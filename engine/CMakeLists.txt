@@ -109,7 +109,7 @@ set_source_files_properties(src/planning/internal/posture_walk_avx2.cpp src/plan
   PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 
 pose_add_module(vlm
-  SOURCES src/vlm/verdict.cpp src/vlm/providers.cpp src/vlm/offline_provider.cpp
+  SOURCES src/vlm/verdict.cpp src/vlm/providers.cpp src/vlm/offline_provider.cpp src/vlm/geometric_provider.cpp
           src/vlm/openai_provider.cpp src/vlm/inputs.cpp src/vlm/session.cpp
           src/vlm/session_manager.cpp
   PUBLIC_DEPS pose::planning pose::sensors

@@ -58,6 +58,7 @@ pose_add_test(pose_methods_vlm_test
   DEPS pose::methods nlohmann_json::nlohmann_json opencv_imgcodecs PkgConfig::HTTPLIB)
 pose_add_test(pose_vlm_test
   SOURCES vlm/verdict_test.cpp vlm/session_test.cpp vlm/http_provider_test.cpp vlm/inputs_test.cpp
+          vlm/geometric_provider_test.cpp
   DEPS pose::vlm nlohmann_json::nlohmann_json opencv_imgcodecs PkgConfig::HTTPLIB)
 pose_add_test(pose_eval_test
   SOURCES eval/suite_test.cpp

@@ -63,6 +63,9 @@ vlm:                            # Algorithm 1's sessions
   drift_tolerance_m: 0.5       # ours: centroid drift that invalidates a verdict
   idle_periods: 3              # n (ours)
   regrow_fraction: 0.25        # ours: object growth that re-consults
+  skip_unchanged_consults: 1   # ours (#18): 1 = a consult whose inputs match the verdict's is not sent
+  input_tolerance: 0.1         # ours: tint change / relative reach change that counts as changed
+  image_tint_change: 0.05      # ours: a sector image is re-sent only when its tint moved more
 
 mission:                        # the experiment (paper Sec. V-B, DESIGN.md §6)
   time_limit_s: 1200

@@ -40,7 +40,7 @@ struct SimArgs {
   bool no_clouds = false;     // skip the PLY/PCD clouds (the benchmark suite does)
   bool stop_at_cutoff = false;  // end at the paper's rule instead of the planner's completion
   // VLM provider (methods with VLM use); POSE_VLM_* in the environment fill what is unset.
-  std::string vlm_provider;  // offline | openai | record | replay
+  std::string vlm_provider;  // geometric | offline | openai | record | replay
   std::string vlm_url;
   std::string vlm_cache;
   // Through a planning server (`pose robot`): the planner runs there, fed by the stream.

@@ -1,7 +1,7 @@
 // `pose room-demo`: the engine demo — simulate LiDAR scans along the built-in room's loop,
 // insert them into the occupancy map, print map statistics and throughput, write PLY.
 // `pose demo`: the main job — starts `pose serve` on a loopback port, runs the simulated robot
-// through it (pose robot) on factory_a with method pose and the offline verdict provider,
+// through it (pose robot) on factory_a with method pose and the offline geometric verdict provider,
 // stops the server with SIGTERM, and writes the run's report (run_report.py).
 #include <chrono>
 #include <cstdlib>
@@ -125,7 +125,7 @@ CommandRunner addDemoCommand(CLI::App& app) {
   auto args = std::make_shared<SimArgs>();
   args->scene = "factory_a";
   args->method = "pose";
-  args->vlm_provider = "offline";
+  args->vlm_provider = "geometric";
   args->out_dir = "out/demo";
   CLI::App* cmd = app.add_subcommand(
       "demo", "Main demo: pose serve on loopback, the simulated robot's pose mission in factory_a through it");

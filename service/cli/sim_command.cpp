@@ -207,9 +207,9 @@ void printPlanner(const sim::MissionResult& r, const SimArgs& a, bool remote) {
   }
   if (const std::optional<robot::VlmReport>& v = r.metrics.vlm) {
     const std::string calls = remote ? "saved by the server under its --state-dir" : "in " + a.out_dir + "/vlm";
-    std::printf("vlm: %s; %zu sessions, %zu consults, %zu heartbeats, %zu arrival calls, %zu failed; %.1f k tokens%s "
-                "by t_eff (calls %s)\n",
-                v->provider.c_str(), v->sessions, v->consults, v->heartbeats, v->arrivals, v->failures,
+    std::printf("vlm: %s; %zu sessions, %zu consults (%zu more skipped: inputs unchanged), %zu heartbeats, %zu arrival "
+                "calls, %zu failed; %.1f k tokens%s by t_eff (calls %s)\n",
+                v->provider.c_str(), v->sessions, v->consults, v->skipped_consults, v->heartbeats, v->arrivals, v->failures,
                 r.metrics.tokens_k, v->tokens_estimated ? " (estimated)" : "", calls.c_str());
   }
 }
@@ -321,8 +321,9 @@ void addSimOptions(CLI::App* cmd, SimArgs* a) {
                 "end the mission at the paper's termination rule (default: go on to the planner's own completion "
                 "or the time limit; the paper's metrics are the same either way)");
   cmd->add_option("--vlm", a->vlm_provider,
-                  "VLM provider for pose, pose-wo-ps, pose-wo-aa, vlm-at-arrival: offline (default, rules, not a "
-                  "model) | openai | record | replay (or POSE_VLM_PROVIDER)");
+                  "VLM provider for pose, pose-wo-ps, pose-wo-aa, vlm-at-arrival: geometric (default, set cover over "
+                  "reach sets, not a model) | offline (rules, not a model) | openai | record | replay (or "
+                  "POSE_VLM_PROVIDER)");
   cmd->add_option("--vlm-url", a->vlm_url, "OpenAI-compatible base URL, e.g. http://127.0.0.1:8080/v1 (or POSE_VLM_BASE_URL)");
   cmd->add_option("--vlm-cache", a->vlm_cache, "record/replay JSONL cache (or POSE_VLM_CACHE)");
   cmd->add_option("--mcap", a->mcap_path,

@@ -249,6 +249,7 @@ v1::PlannerReport PlanningSession::report() const {
     u->set_sessions(v->sessions);
     u->set_consults(v->consults);
     u->set_heartbeats(v->heartbeats);
+    u->set_skipped_consults(v->skipped_consults);
     u->set_arrivals(v->arrivals);
     u->set_failures(v->failures);
     u->set_tokens_estimated(v->tokens_estimated);

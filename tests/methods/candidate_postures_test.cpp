@@ -98,7 +98,9 @@ TEST(CandidatePostures, EveryCandidateCarriesEq4AndTheCacheFollowsTheMap) {
   EXPECT_EQ(first.stats.posture_evaluations, first.stats.posture_candidates);  // a new cache: all cold
   expectColdEqual(planner, map);
   for (const planning::Viewpoint& v : first.tour) {
-    if (v.kind == planning::Viewpoint::Kind::kSemantic) EXPECT_TRUE(v.posture.has_value());
+    if (v.kind == planning::Viewpoint::Kind::kSemantic) {
+      EXPECT_TRUE(v.posture.has_value());
+    }
   }
 
   // The same map: every grid comes from the cache.

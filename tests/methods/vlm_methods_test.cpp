@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
+#include <mutex>
 #include <fstream>
 #include <sstream>
 
@@ -72,7 +74,7 @@ TEST(PoseMethod, OfflineVerdictsPruneVisitsAndEveryCallIsSaved) {
   EXPECT_TRUE(r.metrics.vlm->tokens_estimated);
   EXPECT_LT(pose.tour->executor().visitedSemanticViewpoints(), no_pruning.tour->executor().visitedSemanticViewpoints());
   const nlohmann::json m = nlohmann::json::parse(pose.metrics);
-  EXPECT_NE(m["vlm"]["note"].get<std::string>().find("offline rule-based provider, not a model"), std::string::npos);
+  EXPECT_NE(m["vlm"]["note"].get<std::string>().find("verdicts from geometric cover (not a model)"), std::string::npos);
 
   // The run folder holds every call: prompt, images, reply.
   const fs::path vlm_dir = fs::path(settings.out_dir) / "vlm";
@@ -168,6 +170,98 @@ TEST(PoseMethod, ModelVerdictsThroughTheEndpointAreFollowed) {
   EXPECT_FALSE(run.result.metrics.vlm->tokens_estimated);  // the server reported usage
   EXPECT_EQ(run.result.metrics.vlm->failures, 0u);
   EXPECT_LE(run.tour->executor().visitedSemanticViewpoints(), 1u);  // before the first reply at most
+}
+
+/// The wire path's client: posts every call over HTTP, and leaves the request's structured
+/// facts (which never go over the wire) where the loopback "model" can find them.
+class TappedHttpProvider : public vlm::Provider {
+ public:
+  struct Tap {
+    std::mutex mutex;
+    std::map<std::string, vlm::Request> by_text;  ///< user text -> the request
+  };
+  TappedHttpProvider(const vlm::HttpOptions& http, Tap& tap) : http_(http), tap_(tap) {}
+  vlm::Reply complete(const vlm::Request& request) override {
+    {
+      std::lock_guard<std::mutex> lock(tap_.mutex);
+      tap_.by_text[request.text] = request;
+    }
+    return http_.complete(request);
+  }
+  std::string name() const override { return http_.name(); }
+  bool isModel() const override { return http_.isModel(); }
+
+ private:
+  vlm::OpenAiCompatibleProvider http_;
+  Tap& tap_;
+};
+
+/// A pose mission whose planner tour asks `provider`, built as makePlannerTour does.
+MethodRun runPoseWith(std::unique_ptr<vlm::Provider> provider, const sim::SimWorld& world, uint64_t seed) {
+  const sim::SpotParams spot = methods::builtinProfile(world.spec.profile).spot;
+  const sim::GroundTruth truth = sim::buildGroundTruth(world, spot, {});
+  const planning::PlannerConfig config = plannerConfig("pose", world, seed);
+  const planning::RobotModel robot = robotModel(spot);
+  const vlm::VlmConfig v = vlmConfig(config, MissionBrief::fromWorld(world), robot);
+  sim::MissionOptions o;
+  o.seed = seed;
+  o.time_limit_s = 400.0;
+  MethodRun run;
+  run.tour = std::make_unique<PlannerTour>(config, robot, planning::ExecutorOptions{}, v, std::move(provider),
+                                           /*pruning=*/true, /*arrival=*/false);
+  run.result = sim::runMission(world, truth, spot, *run.tour, o);
+  nlohmann::json j = nlohmann::json::parse(sim::metricsJson(run.result, truth));
+  j.erase("compute");
+  j["vlm"].erase("provider");  // who answered differs, nothing else may
+  j["vlm"].erase("provider_is_model");
+  j["vlm"].erase("note");
+  j["vlm"].erase("tokens_estimated");
+  run.metrics = j.dump();
+  return run;
+}
+
+TEST(PoseMethod, GeometricVerdictsThroughTheWireGiveTheOfflineMission) {
+  // The loopback "model" answers each call with the geometric provider's verdict on the
+  // facts of that very request and reports the usage the estimator gives; the client
+  // reports modeled latency. Same decisions through JSON over HTTP, the reply's
+  // validation and the session's parsing: the same mission.
+  TappedHttpProvider::Tap tap;
+  vlm::GeometricProvider geometric;
+  size_t served = 0;
+  vlm::test::LoopbackServer server([&](const httplib::Request& req) {
+    const nlohmann::json body = nlohmann::json::parse(req.body);
+    const std::string text = body.at("messages").at(1).at("content").at(0).at("text").get<std::string>();
+    vlm::Request original;
+    {
+      std::lock_guard<std::mutex> lock(tap.mutex);
+      const auto it = tap.by_text.find(text);
+      if (it == tap.by_text.end()) return vlm::test::Response{500, R"({"error": "unknown request"})"};
+      original = it->second;
+      ++served;
+    }
+    const vlm::Reply r = geometric.complete(original);
+    nlohmann::json reply = nlohmann::json::parse(vlm::test::chatReply(r.content));
+    reply["usage"] = {{"prompt_tokens", r.usage.prompt_tokens},
+                      {"completion_tokens", r.usage.completion_tokens},
+                      {"total_tokens", r.usage.total()}};
+    return vlm::test::Response{200, reply.dump()};
+  });
+  vlm::HttpOptions http;
+  http.base_url = server.baseUrl();
+  http.modeled_latency = true;
+  const sim::SimWorld world = oneTargetWorld();
+  const MethodRun wire = runPoseWith(std::make_unique<TappedHttpProvider>(http, tap), world, 2);
+  const MethodRun offline = runPoseWith(std::make_unique<vlm::GeometricProvider>(), world, 2);
+  ASSERT_TRUE(wire.result.metrics.vlm);
+  EXPECT_TRUE(wire.result.metrics.vlm->provider_is_model);
+  EXPECT_FALSE(wire.result.metrics.vlm->tokens_estimated);  // the server reported usage
+  EXPECT_EQ(wire.result.metrics.vlm->failures, 0u);
+  EXPECT_GE(wire.result.metrics.vlm->consults, 1u);
+  // Every answered call went over the wire (one submitted as the mission ended may not have run).
+  EXPECT_GE(served + wire.result.metrics.vlm->sessions, wire.result.metrics.vlm->consults);
+  EXPECT_GT(served, 0u);
+  EXPECT_EQ(wire.metrics, offline.metrics);
+  EXPECT_EQ(wire.tour->executor().visitedSemanticViewpoints(), offline.tour->executor().visitedSemanticViewpoints());
 }
 
 }  // namespace

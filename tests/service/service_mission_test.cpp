@@ -47,7 +47,7 @@ TEST(MissionThroughServer, SameMetricsAsInProcessForTheSameSeed) {
   so.state_dir = state;
   TestServer ts(so);
   client::RobotClient rpc(ts.clientOptions());
-  rpc.open(client::openRequestFor(world, "sim-robot", "pose", o.seed, o, "offline"));
+  rpc.open(client::openRequestFor(world, "sim-robot", "pose", o.seed, o, "geometric"));
   client::RemoteTour remote(rpc, "pose", spot, world.class_names);
   sim::MissionHooks hooks;
   hooks.on_frame = remote.frameHook();
@@ -95,7 +95,7 @@ TEST(MissionThroughServer, SameMetricsAsInProcessForTheSameSeed) {
     EXPECT_TRUE(fs::exists(state / "robots" / "sim-robot" / m["objects_file"].get<std::string>()));
   }
   client::RobotClient again(ts.clientOptions());
-  v1::OpenSessionRequest reopen = client::openRequestFor(world, "sim-robot", "pose", o.seed, o, "offline");
+  v1::OpenSessionRequest reopen = client::openRequestFor(world, "sim-robot", "pose", o.seed, o, "geometric");
   reopen.set_resume(true);
   EXPECT_TRUE(again.open(reopen).resumed());
   const v1::MapExport resumed = again.exportMap(true, false, true);

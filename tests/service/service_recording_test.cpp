@@ -29,7 +29,7 @@ TEST(SessionRecording, ServerAndRobotRecordTheSameFrames) {
   so.state_dir = state;
   TestServer ts(so);
   client::RobotClient rpc(ts.clientOptions());
-  v1::OpenSessionRequest open = client::openRequestFor(world, "rec-robot", "pose", o.seed, o, "offline");
+  v1::OpenSessionRequest open = client::openRequestFor(world, "rec-robot", "pose", o.seed, o, "geometric");
   open.set_record_mcap(true);
   const v1::Session session = rpc.open(open);
   const fs::path server_file = session.recording_path();

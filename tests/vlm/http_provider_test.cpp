@@ -178,6 +178,7 @@ TEST(OpenAiSession, SlowReplyAfterTheVerdictExpiredIsDiscardedWhileThePlannerFal
   so.ttl_s = 0.6;
   so.consult_period_s = 0.1;
   so.idle_periods = 1000;
+  so.skip_unchanged = false;  // the same inputs every time: each due consult must go out
   std::vector<CallRecord> calls;
   ObjectSession s(1, so, runner, [&](const CallRecord& r) { calls.push_back(r); });
   SessionObservation obs;

@@ -181,12 +181,12 @@ TEST(Prompt, ConsultNamesEveryFieldThePaperLists) {
   h.first_seen_s = 12.0;
   h.t_s = 40.0;
   h.consult_count = 1;
-  h.records.push_back({20.0, {3}, 0.7, false, "keep the far side", "accepted"});
+  h.records.push_back({20.0, {3}, 0.7, false, "keep the far side", "accepted", {}});
   const std::string p = consultPrompt(f, g, h);
   for (const char* field :
        {"## Sensor geometry", "elevation band", "standoffs", "class 'forklift'", "Mapped history", "first seen at t = 12.0",
         "## Sector observation states", "| 1 | yes |", "## Previous consults (1 so far)", "keep [3]",
-        "keep the far side", "## Candidate table", "reach at pitch -30", "S px2", "sector state", "Guardrail",
+        "keep the far side", "## Candidate table", "reach at pitch -30", "S px2", "G posture voxels", "Guardrail",
         "mostly tinted", "at most 3", "\"done\""}) {
     EXPECT_NE(p.find(field), std::string::npos) << "missing: " << field;
   }

@@ -1,4 +1,6 @@
 // The session state machine of Algorithm 1 on scripted replies (simulated clock).
+#include <functional>
+
 #include <gtest/gtest.h>
 
 #include "pose/vlm/session.hpp"
@@ -26,12 +28,14 @@ struct Fixture {
     options.heartbeat_period_s = 5;
     options.idle_periods = 3;
     options.retry_wait_s = 120;
+    options.skip_unchanged = false;  // Algorithm 1 as the paper has it (SessionSkipping below)
     obs.voxels = 100;
     session = std::make_unique<ObjectSession>(7, options, runner, [this](const CallRecord& r) { calls.push_back(r); });
   }
+  std::function<Request(CallKind)> build = [](CallKind k) { return test::requestWithCandidates(k, 12); };
   void tickAt(double t) {
     obs.t_s = t;
-    session->tick(obs, [](CallKind k) { return test::requestWithCandidates(k, 12); });
+    session->tick(obs, build);
   }
   std::optional<std::vector<int>> keep() const { return session->keep(obs.t_s, obs.centroid_W); }
 };
@@ -224,6 +228,112 @@ TEST(Session, PromptCarriesTheConsultHistory) {
   EXPECT_EQ(f.session->history().consult_count, 1);
   ASSERT_EQ(f.session->history().records.size(), 1u);
   EXPECT_EQ(f.session->history().records[0].keep, (std::vector<int>{3, 7}));
+}
+
+// ---- consults only when they can change the answer (#18) ----------------------------
+
+/// Candidates 1..n and sector 0 seen with the given tint.
+Request requestWith(CallKind kind, int n, double tint) {
+  Request r = test::requestWithCandidates(kind, n);
+  SectorFacts sf;
+  sf.sector = 0;
+  sf.seen = true;
+  sf.tint_fraction = tint;
+  r.facts.sectors.push_back(sf);
+  return r;
+}
+
+struct SkippingFixture : Fixture {
+  int n = 12;
+  double tint = 0.5;
+  SkippingFixture() {
+    options.idle_periods = 100;  // keep it from closing
+    options.skip_unchanged = true;
+    session = std::make_unique<ObjectSession>(7, options, runner, [this](const CallRecord& r) { calls.push_back(r); });
+    build = [this](CallKind k) { return requestWith(k, n, tint); };
+    provider.push(kKeep37, 1.0);
+    tickAt(0.0);
+    tickAt(1.0);  // the first verdict
+  }
+};
+
+TEST(SessionSkipping, UnchangedInputsSendNoConsultAndRenewTheVerdict) {
+  SkippingFixture f;
+  ASSERT_EQ(f.session->state(), SessionState::kMonitoring);
+  f.tickAt(61.0);  // T_ttl passed: the verdict expired
+  EXPECT_EQ(f.session->state(), SessionState::kObserving);
+  f.tickAt(62.0);  // a consult is due, but nothing it depends on changed
+  EXPECT_EQ(f.session->state(), SessionState::kMonitoring);
+  EXPECT_EQ(f.provider.requests.size(), 1u);
+  EXPECT_EQ(f.session->consults(), 1);
+  EXPECT_EQ(f.session->skippedConsults(), 1);
+  ASSERT_TRUE(f.keep());
+  EXPECT_EQ(*f.keep(), (std::vector<int>{3, 7}));
+  EXPECT_NE(f.session->transitions().back().find("consult skipped"), std::string::npos);
+}
+
+TEST(SessionSkipping, ANewCandidateTriggersAConsult) {
+  SkippingFixture f;
+  f.n = 13;
+  f.provider.push(kKeep37, 1.0);
+  f.tickAt(61.0);
+  f.tickAt(62.0);
+  EXPECT_EQ(f.session->state(), SessionState::kConsulting);
+  EXPECT_EQ(f.session->consults(), 2);
+  EXPECT_EQ(f.session->skippedConsults(), 0);
+}
+
+TEST(SessionSkipping, ANewlyTintedSectorTriggersAConsult) {
+  SkippingFixture f;
+  f.tint = 0.5 + 0.05;  // within the 0.1 tolerance: still the same inputs
+  f.tickAt(61.0);
+  f.tickAt(62.0);
+  EXPECT_EQ(f.session->skippedConsults(), 1);
+  f.tint = 0.75;  // the sector's tint moved: the verdict may change
+  f.provider.push(kKeep37, 1.0);
+  f.tickAt(123.0);
+  f.tickAt(124.0);
+  EXPECT_EQ(f.session->state(), SessionState::kConsulting);
+  EXPECT_EQ(f.session->consults(), 2);
+  f.tickAt(125.0);
+  EXPECT_EQ(f.provider.requests.size(), 2u);
+}
+
+TEST(SessionSkipping, DriftStillForcesAConsult) {
+  SkippingFixture f;
+  f.obs.centroid_W = Vector3d(0.6, 0, 0);  // beyond the 0.5 m tolerance
+  f.provider.push(kKeep37, 1.0);
+  f.tickAt(12.0);
+  EXPECT_EQ(f.session->state(), SessionState::kObserving);
+  f.tickAt(13.0);
+  EXPECT_EQ(f.session->state(), SessionState::kConsulting);
+  EXPECT_EQ(f.session->skippedConsults(), 0);
+}
+
+TEST(SessionSkipping, HeartbeatsStillFire) {
+  SkippingFixture f;
+  f.provider.push(kOk, 0.5);
+  f.obs.voxels = 110;  // changed since the verdict: worth a heartbeat
+  f.tickAt(7.0);
+  f.tickAt(7.5);  // the deferred call runs when polled
+  ASSERT_EQ(f.provider.requests.size(), 2u);
+  EXPECT_EQ(f.provider.requests.back().kind, CallKind::kHeartbeat);
+  EXPECT_EQ(f.session->heartbeats(), 1);
+}
+
+TEST(SessionSkipping, OffMeansEveryDueConsultIsSent) {
+  Fixture f;
+  f.options.idle_periods = 100;
+  f.options.skip_unchanged = false;
+  f.session = std::make_unique<ObjectSession>(7, f.options, f.runner);
+  f.provider.push(kKeep37, 1.0);
+  f.provider.push(kKeep37, 1.0);
+  f.tickAt(0.0);
+  f.tickAt(1.0);
+  f.tickAt(61.0);
+  f.tickAt(62.0);
+  EXPECT_EQ(f.session->state(), SessionState::kConsulting);
+  EXPECT_EQ(f.session->consults(), 2);
 }
 
 }  // namespace

@@ -108,6 +108,7 @@ std::optional<robot::VlmReport> RemoteTour::vlm() const {
   v.sessions = r.vlm().sessions();
   v.consults = r.vlm().consults();
   v.heartbeats = r.vlm().heartbeats();
+  v.skipped_consults = r.vlm().skipped_consults();
   v.arrivals = r.vlm().arrivals();
   v.failures = r.vlm().failures();
   v.tokens_estimated = r.vlm().tokens_estimated();

@@ -119,6 +119,7 @@ std::optional<robot::VlmReport> PlannerTour::vlm() const {
   r.sessions = s.sessions;
   r.consults = s.consults;
   r.heartbeats = s.heartbeats;
+  r.skipped_consults = s.skipped_consults;
   r.arrivals = s.arrivals;
   r.failures = s.failures;
   r.tokens_estimated = s.usage.estimated;

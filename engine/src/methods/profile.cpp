@@ -133,6 +133,9 @@ Profile buildProfile(const params::ParameterSet& parameters) {
   v.drift_tolerance_m = p.number("vlm.drift_tolerance_m");
   v.idle_periods = p.integer("vlm.idle_periods");
   v.regrow_fraction = p.number("vlm.regrow_fraction");
+  v.skip_unchanged = p.integer("vlm.skip_unchanged_consults") != 0;
+  v.input_tolerance = p.number("vlm.input_tolerance");
+  v.image_tint_change = p.number("vlm.image_tint_change");
 
   if (const std::vector<std::string> unused = p.unread(); !unused.empty()) {
     std::string list;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_set>
 
 #include "pose/core/rotation.hpp"
 
@@ -10,8 +11,21 @@ namespace pose::planning {
 std::vector<CandidateRow> candidateTable(const map::OccupancyMap& map, const semantic::ObjectModel& object,
                                          const std::vector<SemanticCandidate>& candidates, const SectorBook& book,
                                          const PostureGridOptions& grid, const SemanticViewpointOptions& view,
-                                         double sensor_height_m) {
+                                         double sensor_height_m, const DistanceField* from_robot) {
   const std::vector<map::VoxelKey> voxels = object.voxels();
+  // Where the object's unobserved surface can be: the voxels next to its mapped ones (26-
+  // neighbourhood). A reached unknown voxel there is surface a visit may reveal; one
+  // farther out is air around the object, exploration's business, not inspection's.
+  std::unordered_set<uint64_t, map::PackedBlockHash> band;
+  bool any_reach = false;
+  for (const SemanticCandidate& v : candidates) any_reach = any_reach || (v.posture && !v.posture->reach_keys.empty());
+  if (any_reach) {
+    band.reserve(voxels.size() * 9);
+    for (const map::VoxelKey& k : voxels)
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) band.insert(map::packVoxelKey(k + map::VoxelKey(dx, dy, dz)));
+  }
   const Vector3d c = object.centroid();
   const AlignedBox3d box = object.box();
   std::vector<CandidateRow> rows;
@@ -23,6 +37,8 @@ std::vector<CandidateRow> candidateTable(const map::OccupancyMap& map, const sem
     row.standoff_m = v.standoff_m;
     row.score_px2 = v.score_px2;
     row.sector_open = !book.retired(v.object_id, v.sector);
+    row.position_W = v.position_W;
+    if (from_robot != nullptr && v.cell >= 0 && from_robot->reached(v.cell)) row.travel_m = from_robot->cost(v.cell);
     // The band's upper edge in the vertical plane towards the object: elevation half_fov − θ
     // (the body faces the object; θ < 0 raises the front).
     const double r = (c.head<2>() - v.position_W).norm();
@@ -36,6 +52,9 @@ std::vector<CandidateRow> candidateTable(const map::OccupancyMap& map, const sem
       row.posture_gain = g.best >= 0 && static_cast<size_t>(g.best) < g.gains.size() && g.adopt
                              ? g.gains[static_cast<size_t>(g.best)]
                              : g.level_gain;
+      for (uint64_t k : g.reach_keys) {
+        if (band.count(k) != 0) row.reach_keys.push_back(k);  // stays ascending
+      }
       if (g.adopt) {
         row.pitch_rad = g.pitch_rad;
         row.roll_rad = g.roll_rad;

@@ -85,6 +85,13 @@ ExplorationPlanner::ExplorationPlanner(const PlannerConfig& config, const RobotM
   posture_cache_ = std::make_unique<PostureGridCache>(config_.posture);
 }
 
+void ExplorationPlanner::setPruner(ViewpointPruner* pruner) {
+  pruner_ = pruner;
+  PostureGridOptions o = config_.posture;
+  o.reach_sets = pruner != nullptr;
+  if (o.reach_sets != posture_cache_->options().reach_sets) posture_cache_ = std::make_unique<PostureGridCache>(o);
+}
+
 PostureQuery ExplorationPlanner::postureQuery(const Vector2d& position_W, double yaw_rad,
                                               const AlignedBox3d& object_box_W) const {
   return {Vector3d(position_W.x(), position_W.y(), robot_.lidar_height_m), yaw_rad, object_box_W};
@@ -163,7 +170,7 @@ std::vector<Viewpoint> ExplorationPlanner::semanticNodes(const map::OccupancyMap
   std::vector<SemanticCandidate> best;
   const bool postures = config_.posture_mode != PostureMode::kLevel;
   if (objects != nullptr) {
-    const PruningContext ctx{map, grid_, *objects, sectors_, robot_W, t_s};
+    const PruningContext ctx{map, grid_, *objects, sectors_, robot_W, t_s, &field, robot_};
     if (pruner_ != nullptr) pruner_->beginCycle(ctx);
     for (const auto& obj : objects->objects()) {
       if (std::find(config_.target_classes.begin(), config_.target_classes.end(), obj->classId()) ==

@@ -57,9 +57,10 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
     j["vlm"] = {{"provider", r.metrics.vlm->provider},
                 {"provider_is_model", r.metrics.vlm->provider_is_model},
                 {"note", r.metrics.vlm->provider_is_model ? "verdicts from a model"
-                                                  : "verdicts from the offline rule-based provider, not a model"},
+                                                          : "verdicts from " + r.metrics.vlm->provider},
                 {"sessions", r.metrics.vlm->sessions},
                 {"consults", r.metrics.vlm->consults},
+                {"skipped_consults", r.metrics.vlm->skipped_consults},
                 {"heartbeats", r.metrics.vlm->heartbeats},
                 {"arrivals", r.metrics.vlm->arrivals},
                 {"failed_calls", r.metrics.vlm->failures},

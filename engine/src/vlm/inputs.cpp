@@ -258,11 +258,16 @@ std::string historySection(const ObjectHistory& h) {
 std::string tableSection(const ConsultFacts& f) {
   std::string s = "## Candidate table\n| id | sector | standoff m |";
   for (double p : f.pitches_rad) s += " reach at pitch " + deg(p) + " m |";
-  s += " S px2 | S in band px2 | posture (pitch, roll) deg | G posture voxels | G level voxels | sector state |\n"
+  s += " S px2 | S in band px2 | posture (pitch, roll) deg | G posture voxels | G level voxels |\n"
        "|---|---|---|";
   for (size_t i = 0; i < f.pitches_rad.size(); ++i) s += "---|";
-  s += "---|---|---|---|---|---|\n";
+  s += "---|---|---|---|---|\n";
+  size_t visited = 0;
   for (const planning::CandidateRow& r : f.table) {
+    if (!r.sector_open) {  // cannot be kept: a verdict naming it changes nothing
+      ++visited;
+      continue;
+    }
     // Appended cell by cell: GCC 12 warns falsely (-Wrestrict) on "literal" + string&&.
     auto cell = [&s](const std::string& v) {
       s += ' ';
@@ -284,9 +289,9 @@ std::string tableSection(const ConsultFacts& f) {
     cell(posture);
     cell(std::to_string(r.posture_gain));
     cell(std::to_string(r.level_gain));
-    cell(r.sector_open ? "open" : "visited");
     s += '\n';
   }
+  if (visited > 0) s += "(" + std::to_string(visited) + " candidates of visited sectors not listed: they cannot be kept.)\n";
   return s;
 }
 
@@ -299,6 +304,11 @@ std::string consultPrompt(const ConsultFacts& f, const SensorGeometry& g, const 
        "object's mapped voxels, green dots open candidates numbered by id, grey dots visited ones, blue the robot).\n"
        "- sector_K: the best camera view of the object from sector K; magenta tint = surface already mapped, yellow "
        "outline = the object's mask.\n";
+  if (!f.unchanged_images.empty()) {
+    s += "- not sent again (their tint is unchanged since the previous consult's images): sector";
+    for (size_t i = 0; i < f.unchanged_images.size(); ++i) s += (i ? ", " : " ") + std::to_string(f.unchanged_images[i]);
+    s += ".\n";
+  }
   s += "\n## Task\nKeep the candidates that can observe untinted regions of the object or sectors not yet seen, and "
        "prune the redundant ones (views that would only re-observe tinted surface). Keep at most " +
        std::to_string(f.max_keep) +

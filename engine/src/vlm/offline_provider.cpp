@@ -160,13 +160,7 @@ Reply OfflineProvider::complete(const Request& request) {
     case CallKind::kHeartbeat: out = heartbeat(request.facts, rules_); break;
     case CallKind::kArrival: out = arrival(request.facts); break;
   }
-  Reply r;
-  r.ok = true;
-  r.content = out.dump();
-  r.usage = estimateUsage(request, r.content);
-  r.latency_s = modelLatencyS(request.kind, r.usage);
-  r.provider = name();
-  return r;
+  return offlineReply(request, out.dump(), name());
 }
 
 }  // namespace pose::vlm

@@ -56,6 +56,7 @@ Reply OpenAiCompatibleProvider::complete(const Request& request) {
   const auto t0 = std::chrono::steady_clock::now();
   auto finish = [&](Reply& out) -> Reply& {
     out.latency_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (options_.modeled_latency && out.ok) out.latency_s = modelLatencyS(request.kind, out.usage);
     return out;
   };
   std::string body;

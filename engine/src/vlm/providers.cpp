@@ -79,6 +79,16 @@ double modelLatencyS(CallKind kind, const Usage& u) {
   return 2.0 + 0.5 * p + 0.02 * c;
 }
 
+Reply offlineReply(const Request& request, std::string content, const std::string& provider) {
+  Reply r;
+  r.ok = true;
+  r.content = std::move(content);
+  r.usage = estimateUsage(request, r.content);
+  r.latency_s = modelLatencyS(request.kind, r.usage);
+  r.provider = provider;
+  return r;
+}
+
 std::string base64Encode(const std::vector<uint8_t>& in) { return pose::base64Encode(in.data(), in.size()); }
 
 // ---- record / replay ----------------------------------------------------------------
@@ -184,6 +194,14 @@ ProviderConfig ProviderConfig::fromEnvironment(ProviderConfig c) {
   env("POSE_VLM_HEARTBEAT_MODEL", &c.heartbeat_model);
   env("POSE_VLM_CACHE", &c.cache_path);
   env("POSE_VLM_TOKEN_FIELD", &c.http.token_limit_field);
+  std::string latency;
+  env("POSE_VLM_LATENCY", &latency);
+  if (!latency.empty()) {
+    if (latency != "model" && latency != "measured") {
+      throw InvalidArgument("POSE_VLM_LATENCY='" + latency + "' is neither 'model' nor 'measured'");
+    }
+    c.http.modeled_latency = latency == "model";
+  }
   std::string timeout;
   env("POSE_VLM_TIMEOUT_S", &timeout);
   if (!timeout.empty()) {
@@ -199,6 +217,7 @@ ProviderConfig ProviderConfig::fromEnvironment(ProviderConfig c) {
 
 std::unique_ptr<Provider> makeProvider(const ProviderConfig& c) {
   if (c.kind == "offline") return std::make_unique<OfflineProvider>();
+  if (c.kind == "geometric") return std::make_unique<GeometricProvider>();
   if (c.kind == "openai") return std::make_unique<OpenAiCompatibleProvider>(c.http);
   if (c.kind == "record" || c.kind == "replay") {
     if (c.cache_path.empty()) {
@@ -208,7 +227,7 @@ std::unique_ptr<Provider> makeProvider(const ProviderConfig& c) {
     return std::make_unique<CachedProvider>(std::make_unique<OpenAiCompatibleProvider>(c.http), c.cache_path,
                                             CachedProvider::Mode::kRecord);
   }
-  throw InvalidArgument("VLM provider '" + c.kind + "' is unknown (offline, openai, record, replay)");
+  throw InvalidArgument("VLM provider '" + c.kind + "' is unknown (offline, geometric, openai, record, replay)");
 }
 
 }  // namespace pose::vlm

@@ -1,6 +1,9 @@
 #include "pose/vlm/session.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 namespace pose::vlm {
 
@@ -60,8 +63,54 @@ void ObjectSession::record(const CallRecord& r) {
   if (observer_) observer_(r);
 }
 
-void ObjectSession::submit(CallKind kind, const SessionObservation& obs, const RequestBuilder& build) {
-  Request req = build(kind);
+ConsultInputs ConsultInputs::of(const ConsultFacts& f) {
+  ConsultInputs in;
+  std::vector<uint64_t> reach;
+  for (const planning::CandidateRow& r : f.table) {
+    if (!r.sector_open) continue;
+    in.open_ids.push_back(r.id);
+    reach.insert(reach.end(), r.reach_keys.begin(), r.reach_keys.end());
+  }
+  std::sort(in.open_ids.begin(), in.open_ids.end());
+  std::sort(reach.begin(), reach.end());
+  in.reach = static_cast<size_t>(std::unique(reach.begin(), reach.end()) - reach.begin());
+  for (const SectorFacts& sf : f.sectors) {
+    if (sf.seen) in.seen_tints.emplace_back(sf.sector, sf.tint_fraction);
+  }
+  return in;
+}
+
+bool ConsultInputs::closeTo(const ConsultInputs& o, double tolerance) const {
+  if (open_ids != o.open_ids || seen_tints.size() != o.seen_tints.size()) return false;
+  for (size_t i = 0; i < seen_tints.size(); ++i) {
+    if (seen_tints[i].first != o.seen_tints[i].first) return false;
+    if (std::abs(seen_tints[i].second - o.seen_tints[i].second) > tolerance) return false;
+  }
+  const double allowed = std::max(20.0, tolerance * static_cast<double>(std::max(reach, o.reach)));
+  return std::abs(static_cast<double>(reach) - static_cast<double>(o.reach)) <= allowed;
+}
+
+void ObjectSession::consultOrRenew(const SessionObservation& obs, const RequestBuilder& build) {
+  Request req = build(CallKind::kConsult);
+  if (options_.skip_unchanged && verdict_ && verdict_inputs_ &&
+      (obs.centroid_W - verdict_centroid_).norm() <= options_.drift_tolerance_m &&
+      ConsultInputs::of(req.facts).closeTo(*verdict_inputs_, options_.input_tolerance)) {
+    // Nothing a verdict depends on has moved: the answer would be the same one.
+    // The centroid and the inputs stay the consulted ones: slow drift still adds up.
+    ++skipped_;
+    verdict_t_ = obs.t_s;
+    verdict_voxels_ = obs.voxels;
+    heartbeat_voxels_ = obs.voxels;
+    heartbeat_retired_ = obs.retired_sectors;
+    last_heartbeat_t_ = obs.t_s;
+    to(SessionState::kMonitoring, obs.t_s, "consult skipped: its inputs match the verdict's; verdict renewed");
+    return;
+  }
+  submit(CallKind::kConsult, obs, std::move(req));
+  to(SessionState::kConsulting, obs.t_s, "consult submitted");
+}
+
+void ObjectSession::submit(CallKind kind, const SessionObservation& obs, Request req) {
   pending_kind_ = kind;
   pending_centroid_ = obs.centroid_W;
   pending_voxels_ = obs.voxels;
@@ -81,6 +130,13 @@ void ObjectSession::finishConsult(const Reply& reply, const SessionObservation& 
   CallRecord rec{id_, CallKind::kConsult, pending_->t_submit_s, obs.t_s, pending_->request, reply, ""};
   ConsultRecord cr;
   cr.t_s = pending_->t_submit_s;
+  for (const Image& im : pending_->request.images) {
+    if (im.name.rfind("sector_", 0) != 0) continue;
+    const int sector = std::atoi(im.name.c_str() + 7);
+    for (const SectorFacts& sf : pending_->request.facts.sectors) {
+      if (sf.sector == sector) cr.images_sent.emplace_back(sector, sf.tint_fraction);
+    }
+  }
   std::string error;
   std::optional<Verdict> v;
   if (reply.ok) {
@@ -112,6 +168,7 @@ void ObjectSession::finishConsult(const Reply& reply, const SessionObservation& 
       verdict_t_ = pending_->t_submit_s;  // the observations it judged
       verdict_centroid_ = pending_centroid_;
       verdict_voxels_ = pending_voxels_;
+      verdict_inputs_ = ConsultInputs::of(pending_->request.facts);
       heartbeat_voxels_ = obs.voxels;
       heartbeat_retired_ = obs.retired_sectors;
       last_heartbeat_t_ = obs.t_s;
@@ -138,17 +195,14 @@ void ObjectSession::tick(const SessionObservation& obs, const RequestBuilder& bu
 
   switch (state_) {
     case SessionState::kObserving:  // [2]
-      if (obs.t_s - last_consult_t_ >= options_.consult_period_s) {
-        submit(CallKind::kConsult, obs, build);
-        to(SessionState::kConsulting, obs.t_s, "consult submitted");
-      }
+      if (obs.t_s - last_consult_t_ >= options_.consult_period_s) consultOrRenew(obs, build);
       break;
     case SessionState::kConsulting:
       if (pending_) {  // [4] / [6]
         if (const std::optional<Reply> r = runner_.poll(*pending_, obs.t_s)) finishConsult(*r, obs);
       } else if (waiting_retry_ && obs.t_s >= retry_at_) {  // [7]: waited; consult again
         waiting_retry_ = false;
-        submit(CallKind::kConsult, obs, build);
+        submit(CallKind::kConsult, obs, build(CallKind::kConsult));
       }
       break;
     case SessionState::kMonitoring: {  // [8]–[11]
@@ -177,7 +231,7 @@ void ObjectSession::tick(const SessionObservation& obs, const RequestBuilder& bu
         to(SessionState::kClosed, obs.t_s, "idle: no consult for " + std::to_string(options_.idle_periods) + " periods");
       } else if (obs.t_s - last_heartbeat_t_ >= options_.heartbeat_period_s &&
                  (obs.voxels != heartbeat_voxels_ || obs.retired_sectors != heartbeat_retired_)) {
-        submit(CallKind::kHeartbeat, obs, build);  // only when something changed to re-check
+        submit(CallKind::kHeartbeat, obs, build(CallKind::kHeartbeat));  // only when something changed to re-check
       }
       break;
     }

@@ -1,6 +1,7 @@
 #include "pose/vlm/session_manager.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -130,7 +131,11 @@ ConsultFacts SessionManager::facts(const planning::PruningContext& ctx, const se
   // The table: S(v), the band reach per pitch, and each candidate's posture from sampling
   // (eq. 4, set by the planning cycle for the pose-aware methods; level otherwise).
   f.table = planning::candidateTable(ctx.map, object, candidates, ctx.sectors, config_.posture, config_.view,
-                                     config_.geometry.lidar_height_m);
+                                     config_.geometry.lidar_height_m, ctx.robot_field);
+  f.speed_mps = ctx.robot.speed_mps;
+  f.pitch_rate_radps = ctx.robot.pitch_rate_radps;
+  f.roll_rate_radps = ctx.robot.roll_rate_radps;
+  f.posture_hold_s = ctx.robot.posture_hold_s;
   const std::vector<SectorImage> tinted = tintedSectorImages(ctx.map, object, panorama_, config_.inputs);
   int mask = 0, tint = 0;
   for (size_t s = 0; s < object.sectors().size(); ++s) {
@@ -179,8 +184,22 @@ Request SessionManager::buildRequest(CallKind kind, const planning::PruningConte
     req.model = config_.consult_model;
     req.schema_name = "verdict";
     req.json_schema = verdictSchema(config_.session.max_keep);
+    // Only the images whose tint changed since the last answered consult sent them.
+    const ConsultRecord* last = nullptr;
+    for (const ConsultRecord& r : history.records) {
+      if (!r.images_sent.empty() && r.outcome.rfind("failed", 0) != 0) last = &r;
+    }
+    for (const SectorImage& im : sector_images) {
+      const bool unchanged = last != nullptr && std::any_of(last->images_sent.begin(), last->images_sent.end(), [&](const auto& sent) {
+                               return sent.first == im.sector && std::abs(sent.second - im.tintFraction()) <= config_.session.image_tint_change;
+                             });
+      if (unchanged) {
+        req.facts.unchanged_images.push_back(im.sector);
+      } else {
+        req.images.push_back(encodeImage("sector_" + std::to_string(im.sector), im.image));
+      }
+    }
     req.text = consultPrompt(req.facts, config_.geometry, history);
-    for (const SectorImage& im : sector_images) req.images.push_back(encodeImage("sector_" + std::to_string(im.sector), im.image));
   } else {
     req.model = config_.heartbeat_model;
     req.schema_name = "heartbeat";
@@ -274,6 +293,7 @@ VlmSummary SessionManager::summary() const {
     v.consults += static_cast<size_t>(s->consults());
     v.heartbeats += static_cast<size_t>(s->heartbeats());
     v.failures += static_cast<size_t>(s->failures());
+    v.skipped_consults += static_cast<size_t>(s->skippedConsults());
     v.usage.add(s->usage());
   }
   return v;

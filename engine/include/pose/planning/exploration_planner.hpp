@@ -19,27 +19,13 @@
 #include "pose/planning/path_search.hpp"
 #include "pose/planning/posture.hpp"
 #include "pose/planning/posture_cache.hpp"
+#include "pose/planning/robot_model.hpp"
 #include "pose/planning/semantic_viewpoints.hpp"
 #include "pose/planning/traversability.hpp"
 #include "pose/planning/viewpoint_pruner.hpp"
 #include "pose/semantic/object_map.hpp"
 
 namespace pose::planning {
-
-/// What the planner needs to know about the robot (filled from the robot's profile).
-struct RobotModel {
-  double speed_mps = 1.2;        ///< u
-  double turn_rate_radps = 0.6;  ///< ω
-  double footprint_length_m = 1.1, footprint_width_m = 0.5;
-  double lidar_height_m = 0.70;
-  double camera_height_m = 0.80;
-  double camera_forward_m = 0.15;
-  double pitch_max_rad = 30.0 * kDegToRad;  ///< θ_max
-  double roll_max_rad = 20.0 * kDegToRad;   ///< φ_max
-  double pitch_rate_radps = 30.0 * kDegToRad;  ///< body posture change rates
-  double roll_rate_radps = 30.0 * kDegToRad;
-  double posture_hold_s = 1.0;              ///< dwell per posture observation
-};
 
 /// How a semantic viewpoint is observed (DESIGN.md §7 methods differ here).
 enum class PostureMode : uint8_t {
@@ -137,7 +123,9 @@ class ExplorationPlanner {
   /// Semantic viewpoints per object come from `pruner` (its keep set, or the geometric
   /// default where it has no verdict); null (default): the geometric default throughout.
   /// Not owned; must outlive the planner's plan() calls.
-  void setPruner(ViewpointPruner* pruner) { pruner_ = pruner; }
+  /// With a pruner the posture grids also keep each candidate's reach set (what the
+  /// coverage-driven verdicts weigh; PostureGridOptions::reach_sets).
+  void setPruner(ViewpointPruner* pruner);
 
   SectorBook& sectors() { return sectors_; }
   const SectorBook& sectors() const { return sectors_; }

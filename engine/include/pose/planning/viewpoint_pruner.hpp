@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "pose/map/occupancy_map.hpp"
+#include "pose/planning/path_search.hpp"
+#include "pose/planning/robot_model.hpp"
 #include "pose/planning/semantic_viewpoints.hpp"
 #include "pose/planning/traversability.hpp"
 #include "pose/semantic/object_map.hpp"
@@ -21,6 +23,9 @@ struct PruningContext {
   const SectorBook& sectors;
   Vector2d robot_W = Vector2d::Zero();
   double t_s = 0.0;
+  /// Path costs from the robot (weighted metres, the tour's travel cost); may be null.
+  const DistanceField* robot_field = nullptr;
+  RobotModel robot;  ///< speed and body rates (execution costs)
 };
 
 class ViewpointPruner {

@@ -45,6 +45,7 @@ struct VlmReport {
   std::string provider;
   bool provider_is_model = false;  ///< false: the offline rules decided
   size_t sessions = 0, consults = 0, heartbeats = 0, arrivals = 0, failures = 0;
+  size_t skipped_consults = 0;  ///< not sent: their inputs matched the verdict's
   bool tokens_estimated = true;
   /// (time of the reply, cumulative tokens in thousands) after every call.
   std::vector<std::pair<double, double>> tokens_k_at;

@@ -22,6 +22,8 @@ int64_t estimateTextTokens(const std::string& text);
 int64_t estimateImageTokens(int width, int height);
 Usage estimateUsage(const Request& request, const std::string& content);
 double modelLatencyS(CallKind kind, const Usage& usage);
+/// An offline provider's answered call: `content`, usage estimated, latency modelled.
+Reply offlineReply(const Request& request, std::string content, const std::string& provider);
 
 /// Decides what the prompt asks for, by rules, from request.facts (deterministic):
 /// consult — keep candidates of open sectors that reach an untinted region or an unseen
@@ -49,6 +51,66 @@ class OfflineProvider : public Provider {
   Rules rules_;
 };
 
+/// Coverage-driven verdicts (`--vlm geometric`, not a model; #18): per object a weighted
+/// set cover over the reach sets of its open candidates — the unknown voxels of the
+/// inflated box that each candidate's adopted posture reaches (eq. 4's kernel,
+/// CandidateRow::reach_keys). Greedily keeps the candidate with the most not yet covered
+/// voxels per second of execution — travel from the robot or from the nearest kept
+/// candidate at the robot's speed, tilting there and back at the body rates, the capture
+/// dwell — until the kept set covers cover_fraction of what all open candidates together
+/// reach, no candidate adds min_gain, or max_keep (Algorithm 1's n) are kept. "Complete"
+/// (keep none, done) when all of them together reach less than the completion floor. The
+/// paper's guardrail holds: a mostly tinted object seen from half its sectors gets at most
+/// one more candidate. Reads only ConsultFacts — what a model is sent plus the reach sets,
+/// no ground truth. Heartbeat: stale when the object grew past the tolerance, a kept
+/// candidate was visited or is gone (unless the verdict was done), or the kept candidates
+/// reach less than the floor. Arrival calls: the offline rules' choice.
+class GeometricProvider : public Provider {
+ public:
+  struct Options {
+    double cover_fraction = 0.85;    ///< of the union of the open candidates' reach sets
+    /// A kept candidate adds at least this share of the object's mapped voxels (a visit
+    /// must be worth a tenth of what is known of the object) ...
+    double min_gain_fraction = 0.1;
+    size_t min_gain_voxels = 20;     ///< ... and at least this many voxels
+    double complete_fraction = 0.1;  ///< completion floor: this share of its mapped voxels
+    size_t complete_min_voxels = 30; ///< ... and at least this many voxels
+    double min_cost_s = 1.0;         ///< execution cost floor (no division by ~0)
+    bool guardrail = true;
+    double mostly_tinted = 0.8;      ///< as OfflineProvider::Rules
+    double growth_tolerance = 0.25;  ///< heartbeat
+  };
+  /// One kept candidate: its row in ConsultFacts::table, id, new voxels, execution cost.
+  struct Pick {
+    size_t index = 0;
+    int id = 0;
+    size_t added = 0;
+    double cost_s = 0.0;
+  };
+  struct Cover {
+    std::vector<Pick> keep;        ///< in the order chosen
+    size_t open = 0;               ///< candidates of open sectors
+    size_t reachable = 0;          ///< |union of their reach sets|
+    size_t covered = 0;            ///< |union of the kept ones'|
+    size_t complete_below = 0;     ///< the completion floor
+    bool complete = false;
+    int budget = 0;                ///< max_keep, or 1 under the guardrail
+  };
+  GeometricProvider() = default;
+  explicit GeometricProvider(const Options& options) : options_(options) {}
+  Reply complete(const Request& request) override;
+  std::string name() const override { return "geometric cover (not a model)"; }
+  bool isModel() const override { return false; }
+  /// The set cover of one consult (deterministic; ties: the lower table row).
+  static Cover cover(const ConsultFacts& facts, const Options& options);
+  /// Seconds to execute a candidate's posture there: tilt and back, then the dwell.
+  static double executionS(const ConsultFacts& facts, const planning::CandidateRow& row);
+
+ private:
+  Options options_;
+  OfflineProvider rules_;
+};
+
 /// Chat Completions over HTTP(S) with libcurl (OpenAI, llama.cpp server, vLLM, Ollama).
 struct HttpOptions {
   std::string base_url = "http://127.0.0.1:8080/v1";  ///< POST {base_url}/chat/completions
@@ -57,6 +119,10 @@ struct HttpOptions {
   double read_timeout_s = 120.0;     ///< whole-transfer limit
   std::string token_limit_field = "max_completion_tokens";  ///< or "max_tokens" for older servers
   double temperature = 0.0;
+  /// Report the latency model's time for an answered call (modelLatencyS of its usage)
+  /// instead of the wall clock (POSE_VLM_LATENCY=model): a simulated mission with a served
+  /// model is then a function of the replies alone, not of how busy the server was.
+  bool modeled_latency = false;
 };
 
 class OpenAiCompatibleProvider : public Provider {
@@ -93,11 +159,11 @@ class CachedProvider : public Provider {
 };
 
 /// Which provider a run uses, from config or the environment (POSE_VLM_PROVIDER = offline |
-/// openai | record | replay, POSE_VLM_BASE_URL, POSE_VLM_API_KEY (else OPENAI_API_KEY),
+/// geometric | openai | record | replay, POSE_VLM_BASE_URL, POSE_VLM_API_KEY (else OPENAI_API_KEY),
 /// POSE_VLM_CONSULT_MODEL, POSE_VLM_HEARTBEAT_MODEL, POSE_VLM_CACHE, POSE_VLM_TOKEN_FIELD,
-/// POSE_VLM_TIMEOUT_S).
+/// POSE_VLM_TIMEOUT_S, POSE_VLM_LATENCY = measured | model).
 struct ProviderConfig {
-  std::string kind = "offline";
+  std::string kind = "geometric";  ///< the default by measurement (docs/benchmarks.md, #18)
   HttpOptions http;
   std::string consult_model = "gpt-5.4";
   std::string heartbeat_model = "gpt-5.4-mini";

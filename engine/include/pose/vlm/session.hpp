@@ -54,7 +54,28 @@ struct SessionOptions {
   double retry_wait_s = 120.0;      ///< after a failed call (Algorithm 1 line 7)
   int max_keep = 3;                 ///< 5 in the real profile
   double regrow_fraction = 0.25;    ///< object growth that reopens / re-consults
+  /// Consults only when they can change the answer (#18): a consult whose inputs match
+  /// those of the verdict in force (ConsultInputs::closeTo) is not sent; the verdict is
+  /// renewed as if a consult had returned it. Heartbeats, T_ttl and drift still fire.
+  bool skip_unchanged = true;
+  double input_tolerance = 0.1;     ///< tint change and relative reach change that count
+  /// A consult re-sends a sector image only when its tint moved by more than this since
+  /// the last answered consult sent it (the prompt names the ones not re-sent).
+  double image_tint_change = 0.05;
   Clock clock = Clock::kSimulated;
+};
+
+/// What a consult's verdict depends on, summarised to tell whether a new consult could
+/// change it: the open candidates, the seen sectors and their tint, and how many unknown
+/// voxels next to the object all open candidates together reach.
+struct ConsultInputs {
+  std::vector<int> open_ids;                        ///< ascending
+  std::vector<std::pair<int, double>> seen_tints;   ///< (sector, tint fraction), seen sectors
+  size_t reach = 0;
+  static ConsultInputs of(const ConsultFacts& facts);
+  /// Same candidates and seen sectors, every tint within `tolerance`, reach within
+  /// `tolerance` of this one's (relative, and at least 20 voxels).
+  bool closeTo(const ConsultInputs& other, double tolerance) const;
 };
 
 /// What the session sees of its object in one tick.
@@ -117,6 +138,8 @@ class ObjectSession {
   int consults() const { return consults_; }
   int heartbeats() const { return heartbeats_; }
   int failures() const { return failures_; }
+  /// Consults not sent because their inputs matched the verdict's (skip_unchanged).
+  int skippedConsults() const { return skipped_; }
   const Usage& usage() const { return usage_; }
   bool callPending() const { return pending_.has_value(); }
   /// State changes "t: FROM -> TO (why)" for the run log.
@@ -124,7 +147,9 @@ class ObjectSession {
 
  private:
   void to(SessionState s, double t_s, const std::string& why);
-  void submit(CallKind kind, const SessionObservation& obs, const RequestBuilder& build);
+  void submit(CallKind kind, const SessionObservation& obs, Request request);
+  /// [2]: a consult, or — when its inputs match the verdict's — the verdict renewed.
+  void consultOrRenew(const SessionObservation& obs, const RequestBuilder& build);
   void finishConsult(const Reply& reply, const SessionObservation& obs);
   void record(const CallRecord& r);
 
@@ -148,7 +173,8 @@ class ObjectSession {
   bool waiting_retry_ = false;
   ObjectHistory history_;
   bool seen_ = false;
-  int consults_ = 0, heartbeats_ = 0, failures_ = 0;
+  std::optional<ConsultInputs> verdict_inputs_;
+  int consults_ = 0, heartbeats_ = 0, failures_ = 0, skipped_ = 0;
   Usage usage_;
   std::vector<std::string> transitions_;
 };

@@ -45,6 +45,7 @@ struct VlmSummary {
   std::string provider;
   bool provider_is_model = false;
   size_t sessions = 0, consults = 0, heartbeats = 0, arrivals = 0, failures = 0;
+  size_t skipped_consults = 0;  ///< not sent: their inputs matched the verdict's
   Usage usage;
   double tokensK() const { return static_cast<double>(usage.total()) / 1000.0; }
 };
