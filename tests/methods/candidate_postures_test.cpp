@@ -52,11 +52,16 @@ std::vector<uint64_t> allBlocks(const map::OccupancyMap& m) {
   return all;
 }
 
-/// A pruner with no verdicts (the geometric default throughout): with a pruner set, every
-/// candidate gets its posture before the choice, as a VLM session would read them.
+/// A pruner with no verdicts (the geometric default throughout) that reads every
+/// candidate's posture before the choice, as a VLM session building its table does.
 struct NoVerdicts : planning::ViewpointPruner {
-  std::optional<std::vector<int>> keep(const planning::PruningContext&, const semantic::ObjectModel&,
-                                       const std::vector<SemanticCandidate>&) override {
+  std::vector<SemanticCandidate> seen;  ///< this cycle's candidates, with their postures
+  void beginCycle(const planning::PruningContext&) override { seen.clear(); }
+  std::optional<std::vector<int>> keep(const planning::PruningContext& ctx, const semantic::ObjectModel&,
+                                       const std::vector<SemanticCandidate>& candidates) override {
+    std::vector<SemanticCandidate> c = candidates;
+    if (ctx.attach_postures) ctx.attach_postures(&c);
+    seen.insert(seen.end(), c.begin(), c.end());
     return std::nullopt;
   }
 };
@@ -71,9 +76,11 @@ void expectSameGains(const PostureGains& a, const PostureGains& b, const std::st
 }
 
 /// Every candidate of the planner's last cycle against evaluatePostureGrid, cold.
-void expectColdEqual(const planning::ExplorationPlanner& planner, const map::OccupancyMap& map) {
-  ASSERT_FALSE(planner.lastCandidates().empty());
-  for (const SemanticCandidate& c : planner.lastCandidates()) {
+void expectColdEqual(const planning::ExplorationPlanner& planner, const NoVerdicts& pruner,
+                     const map::OccupancyMap& map) {
+  ASSERT_FALSE(pruner.seen.empty());
+  ASSERT_EQ(pruner.seen.size(), planner.lastCandidates().size());
+  for (const SemanticCandidate& c : pruner.seen) {
     ASSERT_TRUE(c.posture.has_value()) << "candidate " << c.id;
     const planning::PostureQuery q = planner.postureQuery(c.position_W, c.yaw_rad, c.object_box_W);
     const PostureGains cold = planning::evaluatePostureGrid(map, {&q, 1}, planner.config().posture)[0];
@@ -81,7 +88,7 @@ void expectColdEqual(const planning::ExplorationPlanner& planner, const map::Occ
   }
 }
 
-TEST(CandidatePostures, EveryCandidateCarriesEq4AndTheCacheFollowsTheMap) {
+TEST(CandidatePostures, EveryCandidateAPrunerReadsCarriesEq4AndTheCacheFollowsTheMap) {
   const Explored& e = explored();
   map::OccupancyMap map;  // a copy we may edit
   map.copyFrom(*e.result.outputs.map);
@@ -95,8 +102,10 @@ TEST(CandidatePostures, EveryCandidateCarriesEq4AndTheCacheFollowsTheMap) {
 
   const planning::Plan first = planner.plan(map, &objects, robot_W, 0.0, 1.0);
   EXPECT_GT(first.stats.posture_candidates, 0u);
-  EXPECT_EQ(first.stats.posture_evaluations, first.stats.posture_candidates);  // a new cache: all cold
-  expectColdEqual(planner, map);
+  // A new cache: each candidate evaluated once, cold; the tour's then come from the cache.
+  EXPECT_EQ(first.stats.posture_evaluations, pruner.seen.size());
+  EXPECT_GT(first.stats.posture_candidates, pruner.seen.size());
+  expectColdEqual(planner, pruner, map);
   for (const planning::Viewpoint& v : first.tour) {
     if (v.kind == planning::Viewpoint::Kind::kSemantic) {
       EXPECT_TRUE(v.posture.has_value());
@@ -107,7 +116,7 @@ TEST(CandidatePostures, EveryCandidateCarriesEq4AndTheCacheFollowsTheMap) {
   const planning::Plan again = planner.plan(map, &objects, robot_W, 0.0, 1.0);
   EXPECT_EQ(again.stats.posture_candidates, first.stats.posture_candidates);
   EXPECT_EQ(again.stats.posture_evaluations, 0u);
-  expectColdEqual(planner, map);
+  expectColdEqual(planner, pruner, map);
 
   // A change no candidate's rays can cross (far above every inflated box and sensor).
   double top = 0.0;
@@ -116,14 +125,14 @@ TEST(CandidatePostures, EveryCandidateCarriesEq4AndTheCacheFollowsTheMap) {
   map.update(map.keyOf(Vector3d(6.0, 6.0, above)), true);
   const planning::Plan far = planner.plan(map, &objects, robot_W, 0.0, 1.0);
   EXPECT_EQ(far.stats.posture_evaluations, 0u);
-  expectColdEqual(planner, map);
+  expectColdEqual(planner, pruner, map);
 
   // A change inside the object's box: the candidates looking into it are re-evaluated.
   const AlignedBox3d box = planner.lastCandidates().front().object_box_W;
   for (int k = 0; k < 4; ++k) map.update(map.keyOf(box.center()), true);
   const planning::Plan near = planner.plan(map, &objects, robot_W, 0.0, 1.0);
   EXPECT_GT(near.stats.posture_evaluations, 0u);
-  expectColdEqual(planner, map);
+  expectColdEqual(planner, pruner, map);
 }
 
 TEST(CandidatePostures, WithoutAPrunerTheToursViewpointsCarryTheirPostures) {
@@ -153,7 +162,7 @@ TEST(CandidatePostures, TheCandidateTableListsEachCandidatesPostureAndGains) {
   planner.setPruner(&pruner);
   planner.integrate(map, allBlocks(map), {2, 6}, {2, 6}, 0.0);
   (void)planner.plan(map, &objects, Vector2d(2.0, 6.0), 0.0, 1.0);
-  const std::vector<SemanticCandidate>& cands = planner.lastCandidates();
+  const std::vector<SemanticCandidate>& cands = pruner.seen;
   ASSERT_FALSE(cands.empty());
   const semantic::ObjectModel* object = objects.find(cands.front().object_id);
   ASSERT_NE(object, nullptr);

@@ -148,15 +148,21 @@ std::vector<Viewpoint> ExplorationPlanner::explorationNodes(const std::vector<Ex
 }
 
 void ExplorationPlanner::attachPostures(const map::OccupancyMap& map, std::vector<SemanticCandidate>* candidates) {
-  // Eq. (4) for every candidate at sampling time (POSE Sec. IV-B (c)), in one call per
-  // object: those the cache cannot answer share the object's box and region grid.
+  // Eq. (4) at sampling time (POSE Sec. IV-B (c)) for the candidates without one, in one
+  // call: those the cache cannot answer share their object's box and region grid.
   std::vector<PostureQuery> queries;
-  queries.reserve(candidates->size());
-  for (const SemanticCandidate& c : *candidates) queries.push_back(postureQuery(c.position_W, c.yaw_rad, c.object_box_W));
+  std::vector<size_t> missing;
+  for (size_t i = 0; i < candidates->size(); ++i) {
+    const SemanticCandidate& c = (*candidates)[i];
+    if (c.posture) continue;
+    missing.push_back(i);
+    queries.push_back(postureQuery(c.position_W, c.yaw_rad, c.object_box_W));
+  }
+  if (queries.empty()) return;
   const size_t misses = posture_cache_->misses();
   const std::vector<PostureGains> gains = posture_cache_->evaluate(map, queries);
-  for (size_t i = 0; i < candidates->size(); ++i) (*candidates)[i].posture = gains[i];
-  cycle_postures_ += candidates->size();
+  for (size_t k = 0; k < missing.size(); ++k) (*candidates)[missing[k]].posture = gains[k];
+  cycle_postures_ += missing.size();
   cycle_posture_evaluations_ += posture_cache_->misses() - misses;
 }
 
@@ -170,7 +176,8 @@ std::vector<Viewpoint> ExplorationPlanner::semanticNodes(const map::OccupancyMap
   std::vector<SemanticCandidate> best;
   const bool postures = config_.posture_mode != PostureMode::kLevel;
   if (objects != nullptr) {
-    const PruningContext ctx{map, grid_, *objects, sectors_, robot_W, t_s, &field, robot_};
+    PruningContext ctx{map, grid_, *objects, sectors_, robot_W, t_s, &field, robot_, {}};
+    if (postures) ctx.attach_postures = [this, &map](std::vector<SemanticCandidate>* cs) { attachPostures(map, cs); };
     if (pruner_ != nullptr) pruner_->beginCycle(ctx);
     for (const auto& obj : objects->objects()) {
       if (std::find(config_.target_classes.begin(), config_.target_classes.end(), obj->classId()) ==
@@ -178,9 +185,8 @@ std::vector<Viewpoint> ExplorationPlanner::semanticNodes(const map::OccupancyMap
         continue;
       }
       std::vector<SemanticCandidate> c = candidate_cache_.candidates(map, grid_, field, *obj, config_.semantic, t_s);
-      // With a pruner every candidate gets its posture before the choice (the VLM's table
-      // shows them all); without one only the tour's candidates have a consumer (below).
-      if (postures && pruner_ != nullptr) attachPostures(map, &c);
+      // Postures are evaluated where they are read: the pruner asks for them when it builds
+      // a request (ctx.attach_postures), the tour's below.
       candidates_.insert(candidates_.end(), c.begin(), c.end());
       const std::optional<std::vector<int>> kept = pruner_ ? pruner_->keep(ctx, *obj, c) : std::nullopt;
       const std::vector<SemanticCandidate> chosen = kept ? keptCandidates(c, *kept, sectors_) : bestPerSector(c, sectors_);
@@ -192,7 +198,7 @@ std::vector<Viewpoint> ExplorationPlanner::semanticNodes(const map::OccupancyMap
   if (static_cast<int>(best.size()) > config_.max_semantic_viewpoints) {
     best.resize(static_cast<size_t>(config_.max_semantic_viewpoints));
   }
-  if (postures && pruner_ == nullptr) attachPostures(map, &best);
+  if (postures) attachPostures(map, &best);
   std::vector<Viewpoint> nodes;
   for (const SemanticCandidate& s : best) {
     Viewpoint v;

@@ -162,12 +162,15 @@ ConsultFacts SessionManager::facts(const planning::PruningContext& ctx, const se
 Request SessionManager::buildRequest(CallKind kind, const planning::PruningContext& ctx,
                                      const semantic::ObjectModel& object,
                                      const std::vector<planning::SemanticCandidate>& candidates) const {
+  // The table shows each candidate's posture: evaluated now, through the planner's cache.
+  std::vector<planning::SemanticCandidate> cands = candidates;
+  if (ctx.attach_postures) ctx.attach_postures(&cands);
   Request req;
   req.kind = kind;
   req.system = systemPrompt(kind);
   req.max_completion_tokens = config_.max_completion_tokens;
   std::vector<SectorImage> sector_images;
-  req.facts = facts(ctx, object, candidates, kind == CallKind::kConsult ? &sector_images : nullptr);
+  req.facts = facts(ctx, object, cands, kind == CallKind::kConsult ? &sector_images : nullptr);
   const ObjectSession* s = session(object.id());
   static const ObjectHistory kNoHistory;
   const ObjectHistory& history = s ? s->history() : kNoHistory;
@@ -179,7 +182,7 @@ Request SessionManager::buildRequest(CallKind kind, const planning::PruningConte
   }
   const double max_standoff = maxStandoff(config_);
   req.images.push_back(encodeImage(
-      "map_crop", mapCrop(ctx.grid, object, candidates, ctx.sectors, kept, ctx.robot_W, max_standoff, config_.inputs)));
+      "map_crop", mapCrop(ctx.grid, object, cands, ctx.sectors, kept, ctx.robot_W, max_standoff, config_.inputs)));
   if (kind == CallKind::kConsult) {
     req.model = config_.consult_model;
     req.schema_name = "verdict";

@@ -132,9 +132,10 @@ class ExplorationPlanner {
   const TraversabilityGrid& grid() const { return grid_; }
   const PlannerConfig& config() const { return config_; }
   const RobotModel& robot() const { return robot_; }
-  /// Semantic candidates of the last plan() (all surviving, before the per-sector choice);
-  /// for a pose-aware method with a pruner each carries its posture (eq. 4). Without a
-  /// pruner only the tour's semantic viewpoints get one: nothing else would read it.
+  /// Semantic candidates of the last plan() (all surviving, before the per-sector choice),
+  /// without postures: eq. (4) is evaluated where it is read — for the tour's semantic
+  /// viewpoints, and for every candidate of an object whose pruner builds a request
+  /// (PruningContext::attach_postures) — through the exact posture cache.
   const std::vector<SemanticCandidate>& lastCandidates() const { return candidates_; }
 
   /// Eq. (4)'s query for a semantic candidate or viewpoint: the level sensor at the LiDAR
@@ -154,7 +155,7 @@ class ExplorationPlanner {
   /// max_semantic_viewpoints. Sets candidates_.
   std::vector<Viewpoint> semanticNodes(const map::OccupancyMap& map, const semantic::ObjectMap* objects,
                                        const Vector2d& robot_W, double t_s);
-  /// Sets every candidate's posture (eq. 4) through the posture cache.
+  /// Sets the posture (eq. 4) of every candidate without one through the posture cache.
   void attachPostures(const map::OccupancyMap& map, std::vector<SemanticCandidate>* candidates);
 
   PlannerConfig config_;

@@ -3,6 +3,7 @@
 /// per target object and cycle, either a keep-only set of candidate ids or "no verdict",
 /// in which case the planner falls back to the geometric default (best candidate per open
 /// sector). The planner does not know who decides; the VLM sessions (pose/vlm) do.
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -26,6 +27,11 @@ struct PruningContext {
   /// Path costs from the robot (weighted metres, the tour's travel cost); may be null.
   const DistanceField* robot_field = nullptr;
   RobotModel robot;  ///< speed and body rates (execution costs)
+  /// Sets eq. (4)'s posture on each candidate that has none, through the planner's cache
+  /// (exact: equal to a cold evaluation); empty for the level methods. Postures are
+  /// evaluated when something reads them: a pruner calls this for the candidates it is
+  /// about to show a model or weigh, the planner for the tour's.
+  std::function<void(std::vector<SemanticCandidate>*)> attach_postures;
 };
 
 class ViewpointPruner {
