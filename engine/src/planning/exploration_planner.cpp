@@ -160,7 +160,9 @@ void ExplorationPlanner::attachPostures(const map::OccupancyMap& map, std::vecto
   }
   if (queries.empty()) return;
   const size_t misses = posture_cache_->misses();
+  const auto t0 = std::chrono::steady_clock::now();
   const std::vector<PostureGains> gains = posture_cache_->evaluate(map, queries);
+  cycle_posture_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   for (size_t k = 0; k < missing.size(); ++k) (*candidates)[missing[k]].posture = gains[k];
   cycle_postures_ += missing.size();
   cycle_posture_evaluations_ += posture_cache_->misses() - misses;
@@ -188,7 +190,9 @@ std::vector<Viewpoint> ExplorationPlanner::semanticNodes(const map::OccupancyMap
       // Postures are evaluated where they are read: the pruner asks for them when it builds
       // a request (ctx.attach_postures), the tour's below.
       candidates_.insert(candidates_.end(), c.begin(), c.end());
+      const auto t_keep = std::chrono::steady_clock::now();
       const std::optional<std::vector<int>> kept = pruner_ ? pruner_->keep(ctx, *obj, c) : std::nullopt;
+      cycle_pruner_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_keep).count();
       const std::vector<SemanticCandidate> chosen = kept ? keptCandidates(c, *kept, sectors_) : bestPerSector(c, sectors_);
       best.insert(best.end(), chosen.begin(), chosen.end());
     }
@@ -233,6 +237,7 @@ Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::Obje
   const auto t2 = std::chrono::steady_clock::now();
   std::vector<Viewpoint> nodes = explorationNodes(evs);
   cycle_postures_ = cycle_posture_evaluations_ = 0;
+  cycle_posture_ms_ = cycle_pruner_ms_ = 0.0;
   const std::vector<Viewpoint> semantic = semanticNodes(map, objects, robot_W, t_s);
   nodes.insert(nodes.end(), semantic.begin(), semantic.end());
   const auto t3 = std::chrono::steady_clock::now();
@@ -261,9 +266,9 @@ Plan ExplorationPlanner::plan(const map::OccupancyMap& map, const semantic::Obje
   if (plannerProfiling()) {
     auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
     const auto t4 = std::chrono::steady_clock::now();
-    std::fprintf(stderr, "plan: field+frontiers %.1f ms (%zu clusters), exploration %.1f ms (%zu, gains %zu), semantic %.1f ms (%zu), tsp %.1f ms, postures %zu (%zu evaluated)\n",
+    std::fprintf(stderr, "plan: field+frontiers %.1f ms (%zu clusters), exploration %.1f ms (%zu, gains %zu), semantic %.1f ms (%zu), tsp %.1f ms, postures %zu (%zu evaluated), posture grids %.1f ms, pruner %.1f ms\n",
                  ms(t0, t1), clusters.size(), ms(t1, t2), evs.size(), gains_.evaluations(), ms(t2, t3), semantic.size(), ms(t3, t4),
-                 cycle_postures_, cycle_posture_evaluations_);
+                 cycle_postures_, cycle_posture_evaluations_, cycle_posture_ms_, cycle_pruner_ms_);
   }
   plan.stats.gain_evaluations = gains_.evaluations();
   plan.stats.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

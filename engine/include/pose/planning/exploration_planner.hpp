@@ -172,6 +172,7 @@ class ExplorationPlanner {
   std::unique_ptr<class PathCostCache> path_costs_;
   std::unique_ptr<PostureGridCache> posture_cache_;
   size_t cycle_postures_ = 0, cycle_posture_evaluations_ = 0;
+  double cycle_posture_ms_ = 0.0, cycle_pruner_ms_ = 0.0;  ///< POSE_PLANNER_PROFILE splits (the pruner's include its grids)
 };
 
 /// True when POSE_PLANNER_PROFILE is set: cycle time splits and events go to stderr.
