@@ -275,12 +275,18 @@ TEST_F(SlurmBackend, SigintCancelsTheArray) {
   EXPECT_NE(log.find("cancelled Slurm job " + job + " (scancel)"), std::string::npos) << log;
   EXPECT_EQ(queued(job), "") << "job " << job << " is still queued";
   EXPECT_FALSE(fs::exists(out / "table1.json"));  // nothing aggregated
-  // A task that was running wrote its status: killed by SIGTERM (143).
+  // A task that was running wrote its status: killed by SIGTERM (143). One that finished
+  // in the two seconds before the signal exited 0 with its metrics (a race, not an error).
   int cancelled = 0;
   for (const std::string& r : kRuns) {
     const fs::path st = out / "runs" / r / "seed_1" / "slurm_status.json";
     if (!fs::exists(st)) continue;
-    EXPECT_EQ(json::parse(readFile(st))["exit_code"], 143) << r;
+    const int code = json::parse(readFile(st))["exit_code"].get<int>();
+    if (code == 0) {
+      EXPECT_TRUE(fs::exists(out / "runs" / r / "seed_1" / "metrics.json")) << r << " exited 0 without metrics";
+      continue;
+    }
+    EXPECT_EQ(code, 143) << r;
     ++cancelled;
   }
   EXPECT_GE(cancelled, 1);
