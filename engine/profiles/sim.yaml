@@ -65,7 +65,6 @@ vlm:                            # Algorithm 1's sessions
   regrow_fraction: 0.25        # ours: object growth that re-consults
   skip_unchanged_consults: 1   # ours (#18): 1 = a consult whose inputs match the verdict's is not sent
   input_tolerance: 0.1         # ours: tint change / relative reach change that counts as changed
-  image_tint_change: 0.05      # ours: a sector image is re-sent only when its tint moved more
 
 mission:                        # the experiment (paper Sec. V-B, DESIGN.md §6)
   time_limit_s: 1200

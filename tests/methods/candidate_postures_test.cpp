@@ -176,7 +176,7 @@ TEST(CandidatePostures, TheCandidateTableListsEachCandidatesPostureAndGains) {
   const auto rows = planning::candidateTable(map, *object, mine, planner.sectors(), planner.config().posture,
                                              planner.config().semantic, planner.robot().lidar_height_m);
   ASSERT_EQ(rows.size(), mine.size());
-  bool some_tilted = false;
+  bool some_tilted = false, some_reach = false, some_filtered = false;
   for (size_t i = 0; i < rows.size(); ++i) {
     const PostureGains& g = postures[i];
     EXPECT_EQ(rows[i].id, mine[i].id);
@@ -185,8 +185,43 @@ TEST(CandidatePostures, TheCandidateTableListsEachCandidatesPostureAndGains) {
     EXPECT_EQ(rows[i].pitch_rad, g.adopt ? g.pitch_rad : 0.0);
     EXPECT_EQ(rows[i].roll_rad, g.adopt ? g.roll_rad : 0.0);
     some_tilted = some_tilted || g.adopt;
+    // The reach the geometric verdicts weigh: the adopted posture's voxels next to the
+    // object's mapped ones.
+    EXPECT_EQ(rows[i].position_W, mine[i].position_W);
+    EXPECT_EQ(rows[i].travel_m, -1.0);  // no distance field given
+    EXPECT_TRUE(std::includes(g.reach_keys.begin(), g.reach_keys.end(), rows[i].reach_keys.begin(), rows[i].reach_keys.end()));
+    for (uint64_t k : rows[i].reach_keys) {
+      const map::VoxelKey key = map::unpackVoxelKey(k);
+      bool next_to_object = false;
+      for (const map::VoxelKey& v : object->voxels()) next_to_object = next_to_object || (v - key).cwiseAbs().maxCoeff() <= 1;
+      ASSERT_TRUE(next_to_object) << "reach voxel " << key.transpose() << " of candidate " << rows[i].id;
+    }
+    some_reach = some_reach || !rows[i].reach_keys.empty();
+    some_filtered = some_filtered || rows[i].reach_keys.size() < g.reach_keys.size();
   }
   EXPECT_TRUE(some_tilted) << "the tall column's top is above the level band: some candidate should tilt";
+  EXPECT_TRUE(some_reach);
+  EXPECT_TRUE(some_filtered) << "air around the object is not the object's surface";
+}
+
+TEST(CandidatePostures, ALevelMethodsPrunerWeighsTheLevelCapture) {
+  const Explored& e = explored();
+  const map::OccupancyMap& map = *e.result.outputs.map;
+  planning::ExplorationPlanner planner(plannerConfig("pose-wo-ps", e.world, 1), robotModel(e.spot));
+  NoVerdicts pruner;
+  planner.setPruner(&pruner);
+  planner.integrate(map, allBlocks(map), {2, 6}, {2, 6}, 0.0);
+  (void)planner.plan(map, e.result.outputs.objects.get(), Vector2d(2.0, 6.0), 0.0, 1.0);
+  ASSERT_FALSE(pruner.seen.empty());
+  bool some_reach = false;
+  for (const SemanticCandidate& c : pruner.seen) {
+    ASSERT_TRUE(c.posture.has_value());
+    ASSERT_EQ(c.posture->gains.size(), 1u);  // the level posture alone
+    EXPECT_FALSE(c.posture->adopt);
+    EXPECT_EQ(c.posture->reach_keys.size(), c.posture->level_gain);
+    some_reach = some_reach || !c.posture->reach_keys.empty();
+  }
+  EXPECT_TRUE(some_reach);
 }
 
 TEST(CandidatePostures, TheExecutorExecutesThePostureItsCandidateCarries) {

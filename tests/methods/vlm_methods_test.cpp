@@ -227,7 +227,7 @@ TEST(PoseMethod, GeometricVerdictsThroughTheWireGiveTheOfflineMission) {
   // validation and the session's parsing: the same mission.
   TappedHttpProvider::Tap tap;
   vlm::GeometricProvider geometric;
-  size_t served = 0;
+  size_t served = 0, kept_some = 0;  // under tap.mutex
   vlm::test::LoopbackServer server([&](const httplib::Request& req) {
     const nlohmann::json body = nlohmann::json::parse(req.body);
     const std::string text = body.at("messages").at(1).at("content").at(0).at("text").get<std::string>();
@@ -240,6 +240,10 @@ TEST(PoseMethod, GeometricVerdictsThroughTheWireGiveTheOfflineMission) {
       ++served;
     }
     const vlm::Reply r = geometric.complete(original);
+    {
+      std::lock_guard<std::mutex> lock(tap.mutex);
+      if (original.kind == vlm::CallKind::kConsult && !nlohmann::json::parse(r.content)["keep"].empty()) ++kept_some;
+    }
     nlohmann::json reply = nlohmann::json::parse(vlm::test::chatReply(r.content));
     reply["usage"] = {{"prompt_tokens", r.usage.prompt_tokens},
                       {"completion_tokens", r.usage.completion_tokens},
@@ -258,8 +262,10 @@ TEST(PoseMethod, GeometricVerdictsThroughTheWireGiveTheOfflineMission) {
   EXPECT_EQ(wire.result.metrics.vlm->failures, 0u);
   EXPECT_GE(wire.result.metrics.vlm->consults, 1u);
   // Every answered call went over the wire (one submitted as the mission ended may not have run).
+  std::lock_guard<std::mutex> lock(tap.mutex);
   EXPECT_GE(served + wire.result.metrics.vlm->sessions, wire.result.metrics.vlm->consults);
   EXPECT_GT(served, 0u);
+  EXPECT_GT(kept_some, 0u) << "some verdict must keep a candidate, or the test shows little";
   EXPECT_EQ(wire.metrics, offline.metrics);
   EXPECT_EQ(wire.tour->executor().visitedSemanticViewpoints(), offline.tour->executor().visitedSemanticViewpoints());
 }

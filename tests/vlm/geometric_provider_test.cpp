@@ -169,6 +169,27 @@ TEST(GeometricProvider, HeartbeatIsStaleOnceTheKeptCandidatesReachTooLittle) {
   req.facts.kept_ids = {2};
   req.facts.table[1].sector_open = false;  // visited
   EXPECT_NE(provider.complete(req).content.find("stale"), std::string::npos);
+  req.facts.verdict_done = true;  // ... as the verdict asked: it holds
+  EXPECT_NE(provider.complete(req).content.find("\"ok\""), std::string::npos);
+}
+
+TEST(GeometricProvider, AJustKeptSetIsNotStaleAtOnce) {
+  // The heartbeat's bar is the cover's: what the cover keeps, its heartbeat accepts.
+  GeometricProvider provider;
+  Request req;
+  req.kind = CallKind::kConsult;
+  req.facts = facts({row(1, 0, keys(0, 110), 2.0), row(2, 1, keys(0, 105), 3.0)});
+  const nlohmann::json v = nlohmann::json::parse(provider.complete(req).content);
+  ASSERT_EQ(v["keep"].size(), 1u);
+  req.kind = CallKind::kHeartbeat;
+  req.facts.kept_ids = {v["keep"][0].get<int>()};
+  EXPECT_NE(provider.complete(req).content.find("\"ok\""), std::string::npos);
+}
+
+TEST(GeometricCover, UnknownTravelIsNotFree) {
+  // 2 has no path cost: it travels as far as the farthest known (12 m), not 0 m.
+  const ConsultFacts f = facts({row(1, 0, keys(0, 300), 2.0), row(2, 1, keys(0, 300), -1.0), row(3, 2, keys(0, 300), 12.0)});
+  EXPECT_EQ(ids(GeometricProvider::cover(f, fullCover())), (std::vector<int>{1}));
 }
 
 }  // namespace

@@ -181,7 +181,7 @@ TEST(Prompt, ConsultNamesEveryFieldThePaperLists) {
   h.first_seen_s = 12.0;
   h.t_s = 40.0;
   h.consult_count = 1;
-  h.records.push_back({20.0, {3}, 0.7, false, "keep the far side", "accepted", {}});
+  h.records.push_back({20.0, {3}, 0.7, false, "keep the far side", "accepted"});
   const std::string p = consultPrompt(f, g, h);
   for (const char* field :
        {"## Sensor geometry", "elevation band", "standoffs", "class 'forklift'", "Mapped history", "first seen at t = 12.0",

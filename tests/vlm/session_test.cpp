@@ -321,6 +321,32 @@ TEST(SessionSkipping, HeartbeatsStillFire) {
   EXPECT_EQ(f.session->heartbeats(), 1);
 }
 
+TEST(SessionSkipping, ASkipRenewsTheGrowthBaselineAndTheConsultClock) {
+  SkippingFixture f;
+  f.obs.voxels = 130;  // grew by 30 %: a consult falls due, but its inputs are the same
+  f.tickAt(11.0);
+  EXPECT_EQ(f.session->state(), SessionState::kObserving);
+  f.tickAt(12.0);
+  ASSERT_EQ(f.session->skippedConsults(), 1);
+  EXPECT_EQ(f.session->history().voxels_at_last_consult, 130u);  // no "grew" heartbeat loop
+  f.tickAt(20.0);  // T_c after the real consult but not after the skip: nothing due
+  EXPECT_EQ(f.session->state(), SessionState::kMonitoring);
+}
+
+TEST(SessionSkipping, AConsultAfterAStaleHeartbeatIsAlwaysSent) {
+  SkippingFixture f;
+  f.provider.push(kStale, 0.5);
+  f.obs.voxels = 110;  // worth a heartbeat
+  f.tickAt(7.0);
+  f.tickAt(8.0);  // "stale"
+  ASSERT_EQ(f.session->state(), SessionState::kObserving);
+  f.provider.push(kKeep37, 1.0);
+  f.tickAt(11.0);  // the same inputs, but the verdict was judged stale
+  EXPECT_EQ(f.session->state(), SessionState::kConsulting);
+  EXPECT_EQ(f.session->skippedConsults(), 0);
+  EXPECT_EQ(f.session->consults(), 2);
+}
+
 TEST(SessionSkipping, OffMeansEveryDueConsultIsSent) {
   Fixture f;
   f.options.idle_periods = 100;

@@ -135,7 +135,6 @@ Profile buildProfile(const params::ParameterSet& parameters) {
   v.regrow_fraction = p.number("vlm.regrow_fraction");
   v.skip_unchanged = p.integer("vlm.skip_unchanged_consults") != 0;
   v.input_tolerance = p.number("vlm.input_tolerance");
-  v.image_tint_change = p.number("vlm.image_tint_change");
 
   if (const std::vector<std::string> unused = p.unread(); !unused.empty()) {
     std::string list;

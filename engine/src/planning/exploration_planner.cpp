@@ -89,7 +89,12 @@ void ExplorationPlanner::setPruner(ViewpointPruner* pruner) {
   pruner_ = pruner;
   PostureGridOptions o = config_.posture;
   o.reach_sets = pruner != nullptr;
-  if (o.reach_sets != posture_cache_->options().reach_sets) posture_cache_ = std::make_unique<PostureGridCache>(o);
+  if (o.reach_sets && config_.posture_mode == PostureMode::kLevel) {
+    // A level method's pruner weighs what a level capture reaches: the grid of one posture.
+    o.pitches_rad = {0.0};
+    o.rolls_rad = {0.0};
+  }
+  posture_cache_ = std::make_unique<PostureGridCache>(o);
 }
 
 PostureQuery ExplorationPlanner::postureQuery(const Vector2d& position_W, double yaw_rad,
@@ -179,7 +184,10 @@ std::vector<Viewpoint> ExplorationPlanner::semanticNodes(const map::OccupancyMap
   const bool postures = config_.posture_mode != PostureMode::kLevel;
   if (objects != nullptr) {
     PruningContext ctx{map, grid_, *objects, sectors_, robot_W, t_s, &field, robot_, {}};
-    if (postures) ctx.attach_postures = [this, &map](std::vector<SemanticCandidate>* cs) { attachPostures(map, cs); };
+    // Level methods too: their pruner's grids hold the level posture only (setPruner).
+    if (postures || pruner_ != nullptr) {
+      ctx.attach_postures = [this, &map](std::vector<SemanticCandidate>* cs) { attachPostures(map, cs); };
+    }
     if (pruner_ != nullptr) pruner_->beginCycle(ctx);
     for (const auto& obj : objects->objects()) {
       if (std::find(config_.target_classes.begin(), config_.target_classes.end(), obj->classId()) ==

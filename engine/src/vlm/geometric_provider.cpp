@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <iterator>
-#include <limits>
 
 #include <nlohmann/json.hpp>
 
@@ -32,6 +31,12 @@ Keys unite(const Keys& a, const Keys& b) {
   out.reserve(a.size() + b.size());
   std::set_union(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(out));
   return out;
+}
+
+/// What a candidate must add to be worth a visit (cover) and what the kept ones must
+/// still reach for the verdict to hold (heartbeat): one threshold for both.
+size_t leastGain(const ConsultFacts& f, const GeometricProvider::Options& o) {
+  return std::max(o.min_gain_voxels, static_cast<size_t>(std::ceil(o.min_gain_fraction * static_cast<double>(f.voxels))));
 }
 
 std::string seconds(double s) {
@@ -71,7 +76,11 @@ GeometricProvider::Cover GeometricProvider::cover(const ConsultFacts& f, const O
       o.guardrail && f.tint_fraction >= o.mostly_tinted && 2 * seen >= static_cast<int>(f.sectors.size());
   const int budget = mostly_tinted ? std::min(1, f.max_keep) : f.max_keep;
   out.budget = budget;
-  const size_t min_new = std::max(o.min_gain_voxels, static_cast<size_t>(std::ceil(o.min_gain_fraction * static_cast<double>(f.voxels))));
+  const size_t min_new = leastGain(f, o);
+  // A row without a known path cost travels as far as the farthest known one (neutral; a
+  // zero would make it the cheapest).
+  double unknown_travel_m = 0.0;
+  for (size_t i : open) unknown_travel_m = std::max(unknown_travel_m, f.table[i].travel_m);
   const double goal = o.cover_fraction * static_cast<double>(out.reachable);
   Keys covered;
   std::vector<uint8_t> taken(open.size(), 0);
@@ -86,9 +95,8 @@ GeometricProvider::Cover GeometricProvider::cover(const ConsultFacts& f, const O
       if (added < min_new) continue;
       // Travel from the robot or from the nearest kept candidate, whichever is shorter
       // (straight lines between candidates: a lower bound of the walk around the object).
-      double travel_m = r.travel_m >= 0 ? r.travel_m : std::numeric_limits<double>::infinity();
+      double travel_m = r.travel_m >= 0 ? r.travel_m : unknown_travel_m;
       for (const Pick& k : out.keep) travel_m = std::min(travel_m, (r.position_W - f.table[k.index].position_W).norm());
-      if (!std::isfinite(travel_m)) travel_m = 0.0;
       const double cost = std::max(o.min_cost_s, travel_m / std::max(f.speed_mps, 1e-3) + executionS(f, r));
       const double ratio = static_cast<double>(added) / cost;
       // Ties: the lower id (deterministic; rows come in id order, so the first wins).
@@ -142,16 +150,18 @@ json heartbeat(const ConsultFacts& f, const GeometricProvider::Options& o) {
             {"reason", "geometric cover: the object grew by " + std::to_string(static_cast<int>(std::lround(100.0 * f.growth_since_verdict))) + " % since the verdict"}};
   }
   std::vector<uint64_t> kept_reach;
+  bool any_open = false;
   for (int id : f.kept_ids) {
     const auto it = std::find_if(f.table.begin(), f.table.end(), [&](const planning::CandidateRow& r) { return r.id == id; });
     if (it == f.table.end() || !it->sector_open) {
       if (f.verdict_done) continue;  // a finishing visit was made
       return {{"status", "stale"}, {"reason", "geometric cover: kept candidate " + std::to_string(id) + " was visited or is gone"}};
     }
+    any_open = true;
     kept_reach = unite(kept_reach, it->reach_keys);
   }
-  const size_t floor = std::max(o.complete_min_voxels, static_cast<size_t>(std::ceil(o.complete_fraction * static_cast<double>(f.voxels))));
-  if (!f.kept_ids.empty() && kept_reach.size() < floor) {
+  if (!any_open) return {{"status", "ok"}, {"reason", "geometric cover: the verdict's visits are made or none were asked"}};
+  if (kept_reach.size() < leastGain(f, o)) {
     return {{"status", "stale"},
             {"reason", "geometric cover: the kept candidates now reach only " + std::to_string(kept_reach.size()) + " unknown voxels"}};
   }

@@ -304,11 +304,6 @@ std::string consultPrompt(const ConsultFacts& f, const SensorGeometry& g, const 
        "object's mapped voxels, green dots open candidates numbered by id, grey dots visited ones, blue the robot).\n"
        "- sector_K: the best camera view of the object from sector K; magenta tint = surface already mapped, yellow "
        "outline = the object's mask.\n";
-  if (!f.unchanged_images.empty()) {
-    s += "- not sent again (their tint is unchanged since the previous consult's images): sector";
-    for (size_t i = 0; i < f.unchanged_images.size(); ++i) s += (i ? ", " : " ") + std::to_string(f.unchanged_images[i]);
-    s += ".\n";
-  }
   s += "\n## Task\nKeep the candidates that can observe untinted regions of the object or sectors not yet seen, and "
        "prune the redundant ones (views that would only re-observe tinted surface). Keep at most " +
        std::to_string(f.max_keep) +

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 
 namespace pose::vlm {
 
@@ -92,14 +91,16 @@ bool ConsultInputs::closeTo(const ConsultInputs& o, double tolerance) const {
 
 void ObjectSession::consultOrRenew(const SessionObservation& obs, const RequestBuilder& build) {
   Request req = build(CallKind::kConsult);
-  if (options_.skip_unchanged && verdict_ && verdict_inputs_ &&
+  if (options_.skip_unchanged && verdict_ && verdict_inputs_ && !heartbeat_stale_ &&
       (obs.centroid_W - verdict_centroid_).norm() <= options_.drift_tolerance_m &&
       ConsultInputs::of(req.facts).closeTo(*verdict_inputs_, options_.input_tolerance)) {
     // Nothing a verdict depends on has moved: the answer would be the same one.
     // The centroid and the inputs stay the consulted ones: slow drift still adds up.
     ++skipped_;
+    last_consult_t_ = obs.t_s;
     verdict_t_ = obs.t_s;
     verdict_voxels_ = obs.voxels;
+    history_.voxels_at_last_consult = obs.voxels;  // the heartbeat's growth baseline
     heartbeat_voxels_ = obs.voxels;
     heartbeat_retired_ = obs.retired_sectors;
     last_heartbeat_t_ = obs.t_s;
@@ -112,6 +113,7 @@ void ObjectSession::consultOrRenew(const SessionObservation& obs, const RequestB
 
 void ObjectSession::submit(CallKind kind, const SessionObservation& obs, Request req) {
   pending_kind_ = kind;
+  if (kind == CallKind::kConsult) heartbeat_stale_ = false;
   pending_centroid_ = obs.centroid_W;
   pending_voxels_ = obs.voxels;
   pending_ = runner_.submit(std::move(req), obs.t_s);
@@ -130,13 +132,6 @@ void ObjectSession::finishConsult(const Reply& reply, const SessionObservation& 
   CallRecord rec{id_, CallKind::kConsult, pending_->t_submit_s, obs.t_s, pending_->request, reply, ""};
   ConsultRecord cr;
   cr.t_s = pending_->t_submit_s;
-  for (const Image& im : pending_->request.images) {
-    if (im.name.rfind("sector_", 0) != 0) continue;
-    const int sector = std::atoi(im.name.c_str() + 7);
-    for (const SectorFacts& sf : pending_->request.facts.sectors) {
-      if (sf.sector == sector) cr.images_sent.emplace_back(sector, sf.tint_fraction);
-    }
-  }
   std::string error;
   std::optional<Verdict> v;
   if (reply.ok) {
@@ -215,7 +210,10 @@ void ObjectSession::tick(const SessionObservation& obs, const RequestBuilder& bu
           rec.outcome = !r->ok ? "failed: " + r->error : !a ? "failed: " + error : a->status;
           pending_.reset();
           record(rec);
-          if (!a || !a->ok()) to(SessionState::kObserving, obs.t_s, "heartbeat: " + rec.outcome);
+          if (!a || !a->ok()) {
+            heartbeat_stale_ = a.has_value();  // the verdict was judged stale: consult, never renew
+            to(SessionState::kObserving, obs.t_s, "heartbeat: " + rec.outcome);
+          }
         }
         break;
       }

@@ -1,7 +1,6 @@
 #include "pose/vlm/session_manager.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -187,22 +186,8 @@ Request SessionManager::buildRequest(CallKind kind, const planning::PruningConte
     req.model = config_.consult_model;
     req.schema_name = "verdict";
     req.json_schema = verdictSchema(config_.session.max_keep);
-    // Only the images whose tint changed since the last answered consult sent them.
-    const ConsultRecord* last = nullptr;
-    for (const ConsultRecord& r : history.records) {
-      if (!r.images_sent.empty() && r.outcome.rfind("failed", 0) != 0) last = &r;
-    }
-    for (const SectorImage& im : sector_images) {
-      const bool unchanged = last != nullptr && std::any_of(last->images_sent.begin(), last->images_sent.end(), [&](const auto& sent) {
-                               return sent.first == im.sector && std::abs(sent.second - im.tintFraction()) <= config_.session.image_tint_change;
-                             });
-      if (unchanged) {
-        req.facts.unchanged_images.push_back(im.sector);
-      } else {
-        req.images.push_back(encodeImage("sector_" + std::to_string(im.sector), im.image));
-      }
-    }
     req.text = consultPrompt(req.facts, config_.geometry, history);
+    for (const SectorImage& im : sector_images) req.images.push_back(encodeImage("sector_" + std::to_string(im.sector), im.image));
   } else {
     req.model = config_.heartbeat_model;
     req.schema_name = "heartbeat";

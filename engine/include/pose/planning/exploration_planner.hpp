@@ -124,7 +124,8 @@ class ExplorationPlanner {
   /// default where it has no verdict); null (default): the geometric default throughout.
   /// Not owned; must outlive the planner's plan() calls.
   /// With a pruner the posture grids also keep each candidate's reach set (what the
-  /// coverage-driven verdicts weigh; PostureGridOptions::reach_sets).
+  /// coverage-driven verdicts weigh; PostureGridOptions::reach_sets); a level method's
+  /// pruner gets grids of the level posture alone.
   void setPruner(ViewpointPruner* pruner);
 
   SectorBook& sectors() { return sectors_; }

@@ -28,9 +28,10 @@ struct PruningContext {
   const DistanceField* robot_field = nullptr;
   RobotModel robot;  ///< speed and body rates (execution costs)
   /// Sets eq. (4)'s posture on each candidate that has none, through the planner's cache
-  /// (exact: equal to a cold evaluation); empty for the level methods. Postures are
-  /// evaluated when something reads them: a pruner calls this for the candidates it is
-  /// about to show a model or weigh, the planner for the tour's.
+  /// (exact: equal to a cold evaluation); for a level method the grid holds the level
+  /// posture only. Postures are evaluated when something reads them: a pruner calls this
+  /// for the candidates it is about to show a model or weigh, the planner for the tour's.
+  /// Valid during the keep() call only: a pruner must not keep the context.
   std::function<void(std::vector<SemanticCandidate>*)> attach_postures;
 };
 

@@ -53,8 +53,6 @@ struct ConsultFacts {
   std::vector<planning::CandidateRow> table;
   std::vector<double> pitches_rad;  ///< Θ, the order of CandidateRow::reach_height_m
   int max_keep = 3;
-  /// Sectors whose image the previous consult sent with the same tint (not sent again).
-  std::vector<int> unchanged_images;
   /// What a visit costs (the robot's rates; the geometric provider's execution cost).
   double speed_mps = 1.2, pitch_rate_radps = 0.5, roll_rate_radps = 0.5, posture_hold_s = 1.0;
   // Heartbeat: the verdict being checked.

@@ -39,8 +39,6 @@ struct ConsultRecord {
   bool done = false;
   std::string reason;
   std::string outcome;  ///< "accepted", "failed: …", "late", "stale"
-  /// The sector images the consult sent: (sector, tint fraction).
-  std::vector<std::pair<int, double>> images_sent;
 };
 
 /// What the prompt says about the object beyond the facts.

@@ -63,8 +63,9 @@ class OfflineProvider : public Provider {
 /// paper's guardrail holds: a mostly tinted object seen from half its sectors gets at most
 /// one more candidate. Reads only ConsultFacts — what a model is sent plus the reach sets,
 /// no ground truth. Heartbeat: stale when the object grew past the tolerance, a kept
-/// candidate was visited or is gone (unless the verdict was done), or the kept candidates
-/// reach less than the floor. Arrival calls: the offline rules' choice.
+/// candidate was visited or is gone (unless the verdict was done: then the visits are
+/// made), or the kept candidates still open reach less than a candidate must add to be
+/// kept (min_gain). Arrival calls: the offline rules' choice.
 class GeometricProvider : public Provider {
  public:
   struct Options {

@@ -56,12 +56,10 @@ struct SessionOptions {
   double regrow_fraction = 0.25;    ///< object growth that reopens / re-consults
   /// Consults only when they can change the answer (#18): a consult whose inputs match
   /// those of the verdict in force (ConsultInputs::closeTo) is not sent; the verdict is
-  /// renewed as if a consult had returned it. Heartbeats, T_ttl and drift still fire.
+  /// renewed as if a consult had returned it (its time, the growth baselines, the consult
+  /// clock). Never after a heartbeat said stale; heartbeats, T_ttl and drift still fire.
   bool skip_unchanged = true;
   double input_tolerance = 0.1;     ///< tint change and relative reach change that count
-  /// A consult re-sends a sector image only when its tint moved by more than this since
-  /// the last answered consult sent it (the prompt names the ones not re-sent).
-  double image_tint_change = 0.05;
   Clock clock = Clock::kSimulated;
 };
 
@@ -174,6 +172,7 @@ class ObjectSession {
   ObjectHistory history_;
   bool seen_ = false;
   std::optional<ConsultInputs> verdict_inputs_;
+  bool heartbeat_stale_ = false;  ///< a heartbeat said stale since the last consult
   int consults_ = 0, heartbeats_ = 0, failures_ = 0, skipped_ = 0;
   Usage usage_;
   std::vector<std::string> transitions_;
