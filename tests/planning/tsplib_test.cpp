@@ -92,6 +92,16 @@ TEST(Tsplib, ADimensionTheDataCannotHoldFailsAtTheDataNotInAnAllocation) {
     EXPECT_NE(std::string(e.what()).find("big.atsp:11: edge weight 'EOF' is not a number"), std::string::npos)
         << e.what();
   }
+  // Fuzz finding (libFuzzer + UBSan, tsplib harness): DISPLAY_DATA_SECTION counted its
+  // 3 · DIMENSION numbers in an int, which overflowed for DIMENSION 777770773.
+  const std::string display = "NAME: f\nTYPE: ATSP\nDIMENSION: 777770773\nDISPLAY_DATA_SECTION\n5 6\n0\nEF\n";
+  try {
+    (void)parseTsplib(display, "display.atsp");
+    ADD_FAILURE() << "accepted";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("display.atsp:7: display data 'EF' is not a number"), std::string::npos)
+        << e.what();
+  }
   const std::string coords = "NAME: c\nTYPE: TSP\nDIMENSION: 2000000000\nEDGE_WEIGHT_TYPE: EUC_2D\n"
                              "NODE_COORD_SECTION\n1 0 0\n2 1 1\n";
   try {

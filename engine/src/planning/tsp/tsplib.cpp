@@ -76,7 +76,8 @@ class Parser {
         have_weights = true;
       } else if (key == "DISPLAY_DATA_SECTION") {
         requireDimension(inst);
-        for (int k = 0; k < 3 * inst.dimension; ++k) nextNumber("display data");
+        // 64-bit count: 3 · DIMENSION overflows int past ~7e8 (fuzz finding); the text ends first.
+        for (int64_t k = 0; k < 3 * static_cast<int64_t>(inst.dimension); ++k) nextNumber("display data");
       } else {
         fail("unknown keyword '" + key + "'");
       }
