@@ -61,6 +61,14 @@ TEST(ParameterSet, AKeyGivenTwiceIsRefusedWithBothLines) {
   EXPECT_NE(e.find("'a.x' is given twice (first on line 2)"), std::string::npos) << e;
 }
 
+TEST(ParameterSet, AComplexKeyIsRefusedWithItsLine) {
+  // Fuzz finding (libFuzzer, parameters harness): a "? key" whose key is itself a mapping
+  // escaped as yaml-cpp's untyped bad conversion.
+  const std::string e = errorOf([] { ParameterSet::parse("a:\n  x: 1\n? {b: 1}\n: 2\n", "complex.yaml"); });
+  EXPECT_NE(e.find("complex.yaml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("is not a plain name"), std::string::npos) << e;
+}
+
 TEST(ParameterSet, OverridesNameTheFileAndLineOfAnUnknownKeyOrAWrongKind) {
   ParameterSet set = ParameterSet::builtin("sim");
   std::string e = errorOf([&] { set.overrideFrom("map:\n  resolution_m: 0.1\n  rho_max: 5\n", "mine.yaml"); });

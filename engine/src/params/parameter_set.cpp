@@ -27,8 +27,14 @@ template <class Emit>
 void walk(const YAML::Node& map, const std::string& prefix, const std::string& source, Emit&& emit) {
   std::map<std::string, int> seen;  // key -> line
   for (const auto& kv : map) {
-    const std::string key = kv.first.as<std::string>();
     const int line = kv.first.Mark().line + 1;
+    // A complex key ("? [a, b]: ..." or a mapping as a key) has no name: refuse it here,
+    // where as<std::string>() would throw yaml-cpp's untyped bad conversion (fuzz finding).
+    if (!kv.first.IsScalar()) {
+      throw FormatError(source + ":" + std::to_string(line) + ": a parameter key under '" + prefix +
+                        "' is not a plain name");
+    }
+    const std::string key = kv.first.Scalar();
     if (const auto it = seen.find(key); it != seen.end()) {
       throw FormatError(source + ":" + std::to_string(line) + ": '" + prefix + key + "' is given twice (first on line " +
                         std::to_string(it->second) + ")");
