@@ -228,6 +228,11 @@ TEST(TourFiles, ParseAndRejectBadSteps) {
   EXPECT_NE(message("steps:\n  - jump: 3\n").find("unknown step 'jump'"), std::string::npos);
   EXPECT_NE(message("steps:\n  - observe: {pitch: 3}\n").find("unknown key 'pitch'"), std::string::npos);
   EXPECT_NE(message("nothing: 1\n").find("needs a 'steps' list"), std::string::npos);
+  // Fuzz finding (libFuzzer, tour_file harness): a mapping as a step's name, or as an
+  // observe key, escaped as yaml-cpp's untyped bad conversion.
+  EXPECT_NE(message("steps:\n  - {pitch: -30}: 1\n").find("step 1: a step's name is not a plain word"),
+            std::string::npos);
+  EXPECT_NE(message("steps:\n  - observe: {{a: 1}: 2}\n").find("observe: a key is not a plain name"), std::string::npos);
 }
 
 }  // namespace

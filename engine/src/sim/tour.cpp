@@ -52,7 +52,8 @@ std::vector<robot::Command> parseTour(const std::string& yaml_text, const std::s
       const YAML::Node o = n["observe"];
       if (!o.IsMap()) fail("'observe' must be a mapping");
       for (const auto& kv : o) {
-        const std::string k = kv.first.as<std::string>();
+        if (!kv.first.IsScalar()) fail("observe: a key is not a plain name");
+        const std::string k = kv.first.Scalar();
         if (k != "pitch_deg" && k != "roll_deg" && k != "hold_s") fail("observe: unknown key '" + k + "'");
       }
       s.kind = robot::Command::Kind::kObserve;
@@ -61,8 +62,10 @@ std::vector<robot::Command> parseTour(const std::string& yaml_text, const std::s
       if (o["roll_deg"]) s.roll_rad = num(o["roll_deg"], "roll_deg") * kDegToRad;
       if (o["hold_s"]) s.hold_s = num(o["hold_s"], "hold_s");
       if (s.hold_s < 0) fail("'hold_s' must be >= 0");
+    } else if (!n.begin()->first.IsScalar()) {  // "{a: 1}: ..." (fuzz finding: as<string> threw untyped)
+      fail("a step's name is not a plain word");
     } else {
-      fail("unknown step '" + n.begin()->first.as<std::string>() + "'");
+      fail("unknown step '" + n.begin()->first.Scalar() + "'");
     }
     steps.push_back(s);
   }
