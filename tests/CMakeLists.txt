@@ -43,6 +43,9 @@ pose_add_test(pose_sim_test
   SOURCES sim/scene_test.cpp sim/mission_test.cpp sim/ground_truth_test.cpp
           sim/mesh_import_test.cpp
   DEPS pose::sim pose::methods nlohmann_json::nlohmann_json)
+pose_add_test(pose_mapping_test
+  SOURCES mapping/frame_mapper_test.cpp
+  DEPS pose::mapping pose::sim)
 pose_add_test(pose_semantic_test
   SOURCES semantic/fusion_test.cpp semantic/object_map_test.cpp
   DEPS pose::semantic opencv_imgproc)

@@ -45,7 +45,14 @@ const std::vector<uint64_t>& FrameMapper::insertScan(const Vector3d& origin_W, s
   inserter_.insert(origin_W, points_W, map_.get());
   const std::vector<uint64_t>& touched = inserter_.lastTouchedBlocks();
   touched_.insert(touched_.end(), touched.begin(), touched.end());
+  if (touched_.size() > 2 * touched_unique_ + kTouchedSlack) compactTouched();
   return touched;
+}
+
+void FrameMapper::compactTouched() {
+  std::sort(touched_.begin(), touched_.end());
+  touched_.erase(std::unique(touched_.begin(), touched_.end()), touched_.end());
+  touched_unique_ = touched_.size();
 }
 
 FusedFrame FrameMapper::fuseFrame(std::span<const Vector3f> points_W, const cv::Mat& rgb, const cv::Mat& instance,
@@ -71,10 +78,10 @@ FusedFrame FrameMapper::fuseFrame(std::span<const Vector3f> points_W, const cv::
 }
 
 std::vector<uint64_t> FrameMapper::takeTouchedBlocks() {
+  compactTouched();
   std::vector<uint64_t> out;
   out.swap(touched_);
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
+  touched_unique_ = 0;
   return out;
 }
 
@@ -83,6 +90,7 @@ void FrameMapper::replaceMap(map::OccupancyMap map) {
   // Every block is new to whoever reads the map incrementally (the planner's caches).
   touched_.clear();
   for (const map::BlockIndex& b : map_->sortedBlockIndices()) touched_.push_back(map::packBlock(b));
+  compactTouched();
 }
 
 void FrameMapper::replaceObjects(semantic::ObjectMap objects) {

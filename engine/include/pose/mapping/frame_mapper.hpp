@@ -56,6 +56,9 @@ class FrameMapper {
   /// Blocks touched by scans since the previous call, ascending (what the planner's view
   /// calls touched_blocks).
   std::vector<uint64_t> takeTouchedBlocks();
+  /// Entries held for the next takeTouchedBlocks (what that memory costs; bounded by about
+  /// twice the map's blocks however long nobody takes them).
+  size_t touchedEntriesHeld() const { return touched_.size(); }
 
   map::OccupancyMap& map() { return *map_; }
   const map::OccupancyMap& map() const { return *map_; }
@@ -78,12 +81,19 @@ class FrameMapper {
   std::unique_ptr<semantic::ObjectMap> releaseObjects() { return std::move(objects_); }
 
  private:
+  static constexpr size_t kTouchedSlack = 1 << 14;  ///< entries appended before a first compaction
+  void compactTouched();
+
   FrameMapperOptions options_;
   std::unique_ptr<map::OccupancyMap> map_;
   std::unique_ptr<semantic::ObjectMap> objects_;
   std::optional<sensors::Panorama> camera_;
   raycast::ScanInserter inserter_;
-  std::vector<uint64_t> touched_;  // since takeTouchedBlocks, unsorted, may repeat
+  // Since takeTouchedBlocks: sorted and unique up to touched_unique_, then appended. A client
+  // that streams without asking for commands never takes them, so appending compacts once
+  // the tail outgrows the unique part: memory stays within about twice the map's blocks.
+  std::vector<uint64_t> touched_;
+  size_t touched_unique_ = 0;
   size_t scans_ = 0, points_ = 0, frames_ = 0;
   sensors::FusionStats fusion_;
 };
