@@ -1,5 +1,6 @@
 // `pose serve`: the planning server. Runs until SIGTERM or SIGINT, then shuts down
 // gracefully, saving each open session's map snapshot under --state-dir.
+#include <malloc.h>
 #include <signal.h>
 
 #include <cstdio>
@@ -30,7 +31,17 @@ struct ServeArgs {
   service::ServiceLimits limits;
 };
 
+/// Buffers past 256 KiB (a frame's points, a decoded panorama) are mapped and unmapped on
+/// their own. glibc otherwise raises this threshold as such buffers are freed and serves
+/// them from its per-thread arenas, whose fragmentation grew the server's RSS by ~3 MB/min
+/// for as long as robots streamed (pose_load, docs/benchmarks.md). Setting the threshold
+/// fixes it; MALLOC_MMAP_THRESHOLD_ in the environment still wins.
+void boundHeapGrowth() {
+  if (std::getenv("MALLOC_MMAP_THRESHOLD_") == nullptr) (void)mallopt(M_MMAP_THRESHOLD, 256 * 1024);
+}
+
 int runServe(const ServeArgs& a) {
+  boundHeapGrowth();
   // Block the stop signals in every thread (gRPC's threads inherit this mask), then wait
   // for them here: no work happens inside a signal handler.
   sigset_t stop;
