@@ -127,6 +127,13 @@ target_compile_definitions(pose_service_test PRIVATE POSE_BINARY="$<TARGET_FILE:
                            POSE_FUZZ_CORPUS="${PROJECT_SOURCE_DIR}/fuzz/corpus"
                            POSE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/service/data")
 
+# pose_load's driver (bench/load), briefly: its counts, loss detection and samples.
+if(POSE_BUILD_BENCH)
+  pose_add_test(pose_load_test SOURCES service/load_test.cpp DEPS pose_load_driver nlohmann_json::nlohmann_json)
+  add_dependencies(pose_load_test pose)
+  target_compile_definitions(pose_load_test PRIVATE POSE_BINARY="$<TARGET_FILE:pose>")
+endif()
+
 # The Python client (Debian's python3-grpcio) against a `pose serve` it starts.
 add_test(NAME pose_python_client_test
          COMMAND ${POSE_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/clients/python/tests/test_client.py)
