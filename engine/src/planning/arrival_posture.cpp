@@ -7,11 +7,12 @@
 
 #include "pose/core/error.hpp"
 #include "pose/core/rotation.hpp"
+#include "pose/robot/body_state.hpp"
 
 namespace pose::planning {
 
 double postureExecutionTime(double delta_yaw_rad, double pitch_rad, double roll_rad, const RobotModel& robot) {
-  const double tilt_s = std::max(std::abs(pitch_rad) / robot.pitch_rate_radps, std::abs(roll_rad) / robot.roll_rate_radps);
+  const double tilt_s = robot::tiltTimeS(pitch_rad, roll_rad, robot.pitch_rate_radps, robot.roll_rate_radps);
   return std::abs(delta_yaw_rad) / robot.turn_rate_radps + 2.0 * tilt_s;
 }
 

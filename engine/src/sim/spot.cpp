@@ -83,8 +83,8 @@ std::vector<MotionSegment> SpotKinematics::observe(const robot::BodyState& from,
     robot::BodyState b = a;
     b.pitch_rad = pitch;
     b.roll_rad = roll;
-    const double t = std::max(std::abs(pitch - a.pitch_rad) / params_.pitch_rate_radps,
-                              std::abs(roll - a.roll_rad) / params_.roll_rate_radps);
+    const double t = robot::tiltTimeS(pitch - a.pitch_rad, roll - a.roll_rad, params_.pitch_rate_radps,
+                                      params_.roll_rate_radps);
     return MotionSegment{MotionSegment::Kind::kPosture, a, b, t};
   };
   std::vector<MotionSegment> out;

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pose/core/types.hpp"
+#include "pose/robot/body_state.hpp"
 #include "pose/vlm/providers.hpp"
 
 namespace pose::vlm {
@@ -33,10 +34,16 @@ Keys unite(const Keys& a, const Keys& b) {
   return out;
 }
 
+/// max(at_least, ceil(fraction * voxels)): the provider's floors, relative to the object's
+/// mapped size with an absolute minimum.
+size_t floorOf(double fraction, size_t at_least, size_t voxels) {
+  return std::max(at_least, static_cast<size_t>(std::ceil(fraction * static_cast<double>(voxels))));
+}
+
 /// What a candidate must add to be worth a visit (cover) and what the kept ones must
 /// still reach for the verdict to hold (heartbeat): one threshold for both.
 size_t leastGain(const ConsultFacts& f, const GeometricProvider::Options& o) {
-  return std::max(o.min_gain_voxels, static_cast<size_t>(std::ceil(o.min_gain_fraction * static_cast<double>(f.voxels))));
+  return floorOf(o.min_gain_fraction, o.min_gain_voxels, f.voxels);
 }
 
 std::string seconds(double s) {
@@ -49,9 +56,8 @@ std::string seconds(double s) {
 
 double GeometricProvider::executionS(const ConsultFacts& f, const planning::CandidateRow& row) {
   // Tilting there and back at the body rates, then the capture dwell (the executor's order).
-  const double pitch_s = f.pitch_rate_radps > 0 ? std::abs(row.pitch_rad) / f.pitch_rate_radps : 0.0;
-  const double roll_s = f.roll_rate_radps > 0 ? std::abs(row.roll_rad) / f.roll_rate_radps : 0.0;
-  return 2.0 * std::max(pitch_s, roll_s) + f.posture_hold_s;
+  return 2.0 * robot::tiltTimeS(row.pitch_rad, row.roll_rad, f.pitch_rate_radps, f.roll_rate_radps) +
+         f.posture_hold_s;
 }
 
 GeometricProvider::Cover GeometricProvider::cover(const ConsultFacts& f, const Options& o) {
@@ -64,7 +70,7 @@ GeometricProvider::Cover GeometricProvider::cover(const ConsultFacts& f, const O
   Keys all;
   for (size_t i : open) all = unite(all, f.table[i].reach_keys);
   out.reachable = all.size();
-  out.complete_below = std::max(o.complete_min_voxels, static_cast<size_t>(std::ceil(o.complete_fraction * static_cast<double>(f.voxels))));
+  out.complete_below = floorOf(o.complete_fraction, o.complete_min_voxels, f.voxels);
   if (out.reachable < out.complete_below) {
     out.complete = true;
     return out;
