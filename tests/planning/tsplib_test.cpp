@@ -52,30 +52,33 @@ TEST(Tsplib, ExplicitMatrices) {
   EXPECT_EQ(lower_diag.costs(1, 2), 9.0);
 }
 
+/// The FormatError parseTsplib raises for `text` read as `name`, or "no error".
+std::string formatError(const std::string& text, const std::string& name) {
+  try {
+    (void)parseTsplib(text, name);
+  } catch (const FormatError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+void expectFormatError(const std::string& text, const std::string& name, const std::string& expected) {
+  const std::string got = formatError(text, name);
+  EXPECT_NE(got.find(expected), std::string::npos) << "expected '" << expected << "' in: " << got;
+}
+
 TEST(Tsplib, BadFilesNameTheSourceAndLine) {
-  auto message = [](const char* text) {
-    try {
-      parseTsplib(text, "bad.tsp");
-    } catch (const FormatError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
-  EXPECT_NE(message("NAME: x\nTYPE: TSP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: EUC_2D\nNODE_COORD_SECTION\n1 0 0\n2 1 1\n")
-                .find("bad.tsp:7: file ends while reading node id"),
-            std::string::npos);
-  EXPECT_NE(message("NAME: x\nFOO: 1\n").find("bad.tsp:2: unknown keyword 'FOO'"), std::string::npos);
-  EXPECT_NE(message("NAME: x\nTYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: XRAY\nNODE_COORD_SECTION\n1 0 0\n2 1 q\n")
-                .find("'q' is not a number"),
-            std::string::npos);
-  EXPECT_NE(message("NAME: x\nTYPE: TSP\nNODE_COORD_SECTION\n").find("DIMENSION missing"), std::string::npos);
-  EXPECT_NE(message("NAME: x\nTYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: XRAY\nNODE_COORD_SECTION\n1 0 0\n2 1 1\nEOF\n")
-                .find("EDGE_WEIGHT_TYPE 'XRAY' is not supported"),
-            std::string::npos);
+  expectFormatError("NAME: x\nTYPE: TSP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: EUC_2D\nNODE_COORD_SECTION\n1 0 0\n2 1 1\n",
+                    "bad.tsp", "bad.tsp:7: file ends while reading node id");
+  expectFormatError("NAME: x\nFOO: 1\n", "bad.tsp", "bad.tsp:2: unknown keyword 'FOO'");
+  expectFormatError("NAME: x\nTYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: XRAY\nNODE_COORD_SECTION\n1 0 0\n2 1 q\n",
+                    "bad.tsp", "'q' is not a number");
+  expectFormatError("NAME: x\nTYPE: TSP\nNODE_COORD_SECTION\n", "bad.tsp", "DIMENSION missing");
+  expectFormatError("NAME: x\nTYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: XRAY\nNODE_COORD_SECTION\n1 0 0\n2 1 1\nEOF\n",
+                    "bad.tsp", "EDGE_WEIGHT_TYPE 'XRAY' is not supported");
   EXPECT_THROW(readTsplib("/nonexistent/file.tsp"), IoError);
-  EXPECT_NE(message("NAME: x\nTYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: EUC_2D\nNODE_COORD_SECTION\n1 0 0\n1 1 1\n")
-                .find("bad.tsp:7: bad or repeated node id 1"),
-            std::string::npos);
+  expectFormatError("NAME: x\nTYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: EUC_2D\nNODE_COORD_SECTION\n1 0 0\n1 1 1\n",
+                    "bad.tsp", "bad.tsp:7: bad or repeated node id 1");
 }
 
 TEST(Tsplib, ADimensionTheDataCannotHoldFailsAtTheDataNotInAnAllocation) {
@@ -85,32 +88,14 @@ TEST(Tsplib, ADimensionTheDataCannotHoldFailsAtTheDataNotInAnAllocation) {
   const std::string full =
       "NAME: f\nTYPE: ATSP\nDIMENSION: 77777773\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: FULL_MATRIX\n"
       "EDGE_WEIGHT_SECTION\n0 1 2\n3 0 4\n5 6\n0\nEOF\n";
-  try {
-    (void)parseTsplib(full, "big.atsp");
-    ADD_FAILURE() << "accepted";
-  } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("big.atsp:11: edge weight 'EOF' is not a number"), std::string::npos)
-        << e.what();
-  }
+  expectFormatError(full, "big.atsp", "big.atsp:11: edge weight 'EOF' is not a number");
   // Fuzz finding (libFuzzer + UBSan, tsplib harness): DISPLAY_DATA_SECTION counted its
   // 3 · DIMENSION numbers in an int, which overflowed for DIMENSION 777770773.
   const std::string display = "NAME: f\nTYPE: ATSP\nDIMENSION: 777770773\nDISPLAY_DATA_SECTION\n5 6\n0\nEF\n";
-  try {
-    (void)parseTsplib(display, "display.atsp");
-    ADD_FAILURE() << "accepted";
-  } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("display.atsp:7: display data 'EF' is not a number"), std::string::npos)
-        << e.what();
-  }
+  expectFormatError(display, "display.atsp", "display.atsp:7: display data 'EF' is not a number");
   const std::string coords = "NAME: c\nTYPE: TSP\nDIMENSION: 2000000000\nEDGE_WEIGHT_TYPE: EUC_2D\n"
                              "NODE_COORD_SECTION\n1 0 0\n2 1 1\n";
-  try {
-    (void)parseTsplib(coords, "big.tsp");
-    ADD_FAILURE() << "accepted";
-  } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("big.tsp:7: file ends while reading node id"), std::string::npos)
-        << e.what();
-  }
+  expectFormatError(coords, "big.tsp", "big.tsp:7: file ends while reading node id");
 }
 
 }  // namespace
