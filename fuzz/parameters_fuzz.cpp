@@ -6,8 +6,10 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text = pose::fuzz::bytes(data, size);
+  // The built-in profile parsed once: it is the same every run, and parsing it dominated.
+  static const pose::params::ParameterSet sim = pose::params::ParameterSet::builtin("sim");
   pose::fuzz::expectTypedErrors([&] {
-    pose::params::ParameterSet set = pose::params::ParameterSet::builtin("sim");
+    pose::params::ParameterSet set = sim;
     set.overrideFrom(text, "parameters_yaml");
     (void)pose::methods::buildProfile(set);
   });
