@@ -102,7 +102,7 @@ pose_add_module(planning
           src/planning/posture_rays.cpp src/planning/posture_cache.cpp src/planning/internal/posture_walk_avx2.cpp
           src/planning/internal/posture_walk_avx512.cpp
   PUBLIC_DEPS pose::core pose::robot pose::map pose::raycast pose::semantic opencv_core
-  PRIVATE_DEPS opencv_imgproc)
+  PRIVATE_DEPS opencv_imgproc TBB::tbb)
 target_include_directories(pose_planning PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/planning
                                                  ${CMAKE_CURRENT_SOURCE_DIR}/src)
 set_source_files_properties(src/planning/internal/posture_walk_avx2.cpp src/planning/internal/posture_walk_avx512.cpp

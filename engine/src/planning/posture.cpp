@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include <tbb/parallel_for.h>
+
 #include "pose/core/error.hpp"
 #include "pose/core/rotation.hpp"
 #include "pose/raycast/ray_queries.hpp"
@@ -330,7 +332,12 @@ std::vector<PostureGains> evaluatePostureGrid(const map::OccupancyMap& map, std:
                                               const PostureGridOptions& o) {
   validate(o);
   std::vector<PostureGains> out(queries.size());
-  for (const std::vector<size_t>& group : groupsByBox(queries)) {
+  const std::vector<std::vector<size_t>> groups = groupsByBox(queries);
+  // Objects, and the candidates of one object, over the cores: every result depends on its
+  // query alone (the map and a group's region are only read), so the output is the same as
+  // one after the other, and at most one region per thread is alive at a time.
+  tbb::parallel_for(size_t{0}, groups.size(), [&](size_t g) {
+    const std::vector<size_t>& group = groups[g];
     // The candidates of one object share its inflated box (within their reach) and one
     // region grid over all of their walks.
     const internal::BoxIndex box = internal::postureBox(map, queries, group, o);
@@ -345,8 +352,10 @@ std::vector<PostureGains> evaluatePostureGrid(const map::OccupancyMap& map, std:
       }
       internal::buildPostureRegion(map, box, lo, hi, &region);
     }
-    for (size_t j : group) out[j] = internal::evaluateInRegion(map, region, queries[j], box, o);
-  }
+    tbb::parallel_for(size_t{0}, group.size(), [&](size_t k) {
+      out[group[k]] = internal::evaluateInRegion(map, region, queries[group[k]], box, o);
+    });
+  });
   return out;
 }
 
