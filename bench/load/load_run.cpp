@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <thread>
 
 #include "pose/core/random.hpp"
@@ -170,15 +171,16 @@ void runQueries(const LoadOptions& o, const Queries& q, client::RobotClient* c,
                 QueryTally* posture) {
   struct Lane {
     double period_s;
+    std::function<void()> call;
     QueryTally* tally;
     std::vector<double> ms;
     Clock::time_point next;
   };
   std::vector<Lane> lanes;
   if (o.cast_rays_hz > 0 && o.cast_rays > 0)
-    lanes.push_back({1.0 / o.cast_rays_hz, cast, {}, start});
+    lanes.push_back({1.0 / o.cast_rays_hz, [&] { (void)c->castRays(q.cast); }, cast, {}, start});
   if (o.posture_hz > 0 && o.posture_candidates > 0)
-    lanes.push_back({1.0 / o.posture_hz, posture, {}, start});
+    lanes.push_back({1.0 / o.posture_hz, [&] { (void)c->evaluatePostureGrid(q.posture); }, posture, {}, start});
   while (!lanes.empty()) {
     Lane& lane = *std::min_element(lanes.begin(), lanes.end(),
                                    [](const Lane& a, const Lane& b) { return a.next < b.next; });
@@ -186,11 +188,7 @@ void runQueries(const LoadOptions& o, const Queries& q, client::RobotClient* c,
     std::this_thread::sleep_until(lane.next);
     const Clock::time_point t0 = Clock::now();
     try {
-      if (lane.tally == cast) {
-        (void)c->castRays(q.cast);
-      } else {
-        (void)c->evaluatePostureGrid(q.posture);
-      }
+      lane.call();
     } catch (const std::exception& e) {
       ++lane.tally->failed;
       keep(&lane.tally->errors, e.what());

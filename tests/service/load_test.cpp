@@ -57,7 +57,7 @@ TEST(LoadTest, TwoRobotsStreamEveryFrameIntoTheirSessionsWhileQueriesRun) {
   ASSERT_GE(r.samples.size(), 4u);
   for (const ProcessSample& s : r.samples) EXPECT_GT(s.server_rss_mb, 1.0);
   EXPECT_GT(r.rss_at_warmup_mb, 1.0);
-  EXPECT_EQ(r.samples.back().frames_sent <= 60u, true);
+  EXPECT_LE(r.samples.back().frames_sent, 60u);
   const nlohmann::json j = nlohmann::json::parse(reportJson(r));
   EXPECT_TRUE(j["lossless"].get<bool>());
   EXPECT_EQ(j["robots"][1]["accepted"].get<uint64_t>(), 30u);
