@@ -38,11 +38,6 @@ bool clip(const Vector3d& o, const Vector3d& d, const AlignedBox3d& b, double t_
   return raycast::clipRayToBox(o, d, b, t0, t1);
 }
 
-/// The world direction lattice restricted to an angular window around the box.
-struct Lattice {
-  std::vector<Vector3d> dirs;
-};
-
 double maxTilt(const PostureGridOptions& o) {
   double m = 0.0;
   for (double p : o.pitches_rad)
@@ -381,73 +376,79 @@ size_t postureDirectionsBound(const PostureQuery& q, const PostureGridOptions& o
   return LatticeWindow(q.sensor_W, inflated(q.object_box_W, o.box_inflation_m), o).size();
 }
 
-PostureGains evaluatePostureGridVoxelWalk(const map::OccupancyMap& map, const PostureQuery& q,
-                                          const PostureGridOptions& o) {
+namespace {
+
+/// What the two reference kernels share: the box, the lattice towards it and the band axes;
+/// `count(acc, box, dirs, axes, sin_fov, &g)` fills g.gains and g.rays_cast from them.
+template <class Count>
+PostureGains referenceGrid(const map::OccupancyMap& map, const PostureQuery& q, const PostureGridOptions& o,
+                           Count count) {
   validate(o);
-  const double sin_fov = std::sin(o.half_fov_rad);
   const BoxIndex box = internal::postureBox(map, q, o);
   PostureGains g;
   g.gains.assign(o.pitches_rad.size() * o.rolls_rad.size(), 0);
   if (box.valid) {
     map::OccupancyMap::ConstAccessor acc(map);
     const std::vector<Vector3d> dirs = latticeTowards(q.sensor_W, box.box_W, o).dirs;
-    std::vector<uint32_t> voxels;  // all rays' box voxels, concatenated
-    std::vector<uint32_t> offsets(1, 0);
-    for (const Vector3d& d : dirs) {
-      castIntoBox(map, acc, q.sensor_W, d, box, o.range_m, &voxels);
-      offsets.push_back(static_cast<uint32_t>(voxels.size()));
-    }
-    g.rays_cast = dirs.size();
-    std::vector<uint16_t> stamp(box.size(), 0);
-    const std::vector<Vector3d> axes = bandAxes(q, o);
-    for (size_t p = 0; p < axes.size(); ++p) {
-      const auto tag = static_cast<uint16_t>(p + 1);
-      size_t count = 0;
-      for (size_t r = 0; r < dirs.size(); ++r) {
-        if (std::abs(dirs[r].dot(axes[p])) > sin_fov) continue;
-        for (uint32_t k = offsets[r]; k < offsets[r + 1]; ++k) {
-          uint16_t& s = stamp[voxels[k]];
-          if (s != tag) {
-            s = tag;
-            ++count;
-          }
-        }
-      }
-      g.gains[p] = count;
-    }
+    count(acc, box, dirs, bandAxes(q, o), std::sin(o.half_fov_rad), &g);
   }
   finish(&g, o);
   return g;
 }
 
+}  // namespace
+
+PostureGains evaluatePostureGridVoxelWalk(const map::OccupancyMap& map, const PostureQuery& q,
+                                          const PostureGridOptions& o) {
+  return referenceGrid(map, q, o,
+                       [&](map::OccupancyMap::ConstAccessor& acc, const BoxIndex& box, const std::vector<Vector3d>& dirs,
+                           const std::vector<Vector3d>& axes, double sin_fov, PostureGains* g) {
+                         std::vector<uint32_t> voxels;  // all rays' box voxels, concatenated
+                         std::vector<uint32_t> offsets(1, 0);
+                         for (const Vector3d& d : dirs) {
+                           castIntoBox(map, acc, q.sensor_W, d, box, o.range_m, &voxels);
+                           offsets.push_back(static_cast<uint32_t>(voxels.size()));
+                         }
+                         g->rays_cast = dirs.size();
+                         std::vector<uint16_t> stamp(box.size(), 0);
+                         for (size_t p = 0; p < axes.size(); ++p) {
+                           const auto tag = static_cast<uint16_t>(p + 1);
+                           size_t count = 0;
+                           for (size_t r = 0; r < dirs.size(); ++r) {
+                             if (std::abs(dirs[r].dot(axes[p])) > sin_fov) continue;
+                             for (uint32_t k = offsets[r]; k < offsets[r + 1]; ++k) {
+                               uint16_t& s = stamp[voxels[k]];
+                               if (s != tag) {
+                                 s = tag;
+                                 ++count;
+                               }
+                             }
+                           }
+                           g->gains[p] = count;
+                         }
+                       });
+}
+
 PostureGains evaluatePostureGridReference(const map::OccupancyMap& map, const PostureQuery& q,
                                           const PostureGridOptions& o) {
-  validate(o);
-  const double sin_fov = std::sin(o.half_fov_rad);
-  const BoxIndex box = internal::postureBox(map, q, o);
-  PostureGains g;
-  g.gains.assign(o.pitches_rad.size() * o.rolls_rad.size(), 0);
-  if (box.valid) {
-    map::OccupancyMap::ConstAccessor acc(map);
-    const std::vector<Vector3d> dirs = latticeTowards(q.sensor_W, box.box_W, o).dirs;
-    const std::vector<Vector3d> axes = bandAxes(q, o);
-    std::vector<uint8_t> seen(box.size());
-    std::vector<uint32_t> ray;
-    for (size_t p = 0; p < axes.size(); ++p) {
-      std::fill(seen.begin(), seen.end(), 0);
-      size_t count = 0;
-      for (const Vector3d& d : dirs) {
-        if (std::abs(d.dot(axes[p])) > sin_fov) continue;
-        ray.clear();
-        castIntoBox(map, acc, q.sensor_W, d, box, o.range_m, &ray);
-        ++g.rays_cast;
-        for (uint32_t k : ray) count += seen[k] == 0 ? (seen[k] = 1, 1) : 0;
-      }
-      g.gains[p] = count;
-    }
-  }
-  finish(&g, o);
-  return g;
+  return referenceGrid(map, q, o,
+                       [&](map::OccupancyMap::ConstAccessor& acc, const BoxIndex& box, const std::vector<Vector3d>& dirs,
+                           const std::vector<Vector3d>& axes, double sin_fov, PostureGains* g) {
+                         std::vector<uint8_t> seen(box.size());
+                         std::vector<uint32_t> ray;
+                         for (size_t p = 0; p < axes.size(); ++p) {
+                           std::fill(seen.begin(), seen.end(), 0);
+                           size_t count = 0;
+                           for (const Vector3d& d : dirs) {
+                             if (std::abs(d.dot(axes[p])) > sin_fov) continue;
+                             ray.clear();
+                             castIntoBox(map, acc, q.sensor_W, d, box, o.range_m, &ray);
+                             ++g->rays_cast;
+                             for (uint32_t k : ray) count += seen[k] == 0 ? (seen[k] = 1, 1) : 0;
+                           }
+                           g->gains[p] = count;
+                         }
+                       });
 }
 
 void postureForHeading(const Vector3d& n, double yaw, double* pitch, double* roll) {

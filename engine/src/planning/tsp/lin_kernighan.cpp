@@ -93,6 +93,10 @@ void LinKernighan::reversePath(int a, int b) {
     len = n_ - len;
   }
   flips_.emplace_back(i, len);
+  reverseSegment(i, len);
+}
+
+void LinKernighan::reverseSegment(int i, int len) {
   int j = i + len - 1;
   if (j >= n_) j -= n_;
   for (int k = 0; k < len / 2; ++k) {
@@ -108,15 +112,7 @@ void LinKernighan::undoChain() {
   while (!flips_.empty()) {
     const auto [start, len] = flips_.back();
     flips_.pop_back();
-    int i = start, j = start + len - 1;
-    if (j >= n_) j -= n_;
-    for (int k = 0; k < len / 2; ++k) {
-      std::swap(t_[i], t_[j]);
-      pos_[t_[i]] = i;
-      pos_[t_[j]] = j;
-      if (++i == n_) i = 0;
-      if (--j < 0) j = n_ - 1;
-    }
+    reverseSegment(start, len);  // a reversal is its own inverse
   }
 }
 

@@ -75,6 +75,8 @@ class LinKernighan {
 
   /// Reverses the tour path a … b (forwards), or the complement, whichever is shorter.
   void reversePath(int a, int b);
+  /// Reverses the `len` tour positions from position i on (wrapping), keeping pos_ in step.
+  void reverseSegment(int i, int len);
   /// 2-opt: removes (t1, t2) and (t3, t4), adds (t2, t3) and (t4, t1); t4 is the neighbour
   /// of t3 that makes this a tour (pred(t3) when t2 = succ(t1)). No-op when t3 is next to t2.
   void flip(int t1, int t2, int t3);
