@@ -36,7 +36,8 @@ struct Explored {
     sim::MissionOptions o;
     o.seed = 1;
     o.time_limit_s = 120.0;
-    auto tour = makePlannerTour("sedem-5dof", world, spot, o.seed, {}, /*use_environment=*/false);
+    const RunSettings settings;  // named: a temporary here trips GCC 12 -Wmaybe-uninitialized
+    auto tour = makePlannerTour("sedem-5dof", world, spot, o.seed, settings, /*use_environment=*/false);
     result = sim::runMission(world, truth, spot, *tour, o);
   }
 };

@@ -34,7 +34,8 @@ struct EndsRun {
 
 EndsRun run(const sim::SimWorld& world, const sim::GroundTruth& truth, const sim::MissionOptions& o) {
   const Profile profile = builtinProfile("sim");
-  auto tour = makePlannerTour("pose-wo-vp", world, profile.spot, o.seed);
+  const RunSettings settings;  // named: a default-argument temporary trips GCC 12 -Wmaybe-uninitialized
+  auto tour = makePlannerTour("pose-wo-vp", world, profile.spot, o.seed, settings);
   EndsRun r;
   r.result = sim::runMission(world, truth, profile.spot, *tour, o);
   r.metrics = nlohmann::json::parse(sim::metricsJson(r.result, truth));

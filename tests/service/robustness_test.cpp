@@ -132,7 +132,9 @@ TEST(Regression, OpenSessionBoundsAreLimitedAndSessionsCapped) {
   std::vector<std::unique_ptr<RobotClient>> robots;
   for (int i = 0; i < 3; ++i) {
     robots.push_back(std::make_unique<RobotClient>(ts.clientOptions()));
-    robots.back()->open(openRequest("r" + std::to_string(i)));
+    std::string name = "r";
+    name += std::to_string(i);  // not "r" + ...: GCC 12 warns falsely (-Wrestrict, PR 105651)
+    robots.back()->open(openRequest(name));
   }
   expectRpcError([&] { c.open(openRequest("fourth")); }, grpc::StatusCode::RESOURCE_EXHAUSTED,
                  "3 sessions are open: the limit max-sessions = 3");
