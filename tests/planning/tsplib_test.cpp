@@ -79,6 +79,9 @@ TEST(Tsplib, BadFilesNameTheSourceAndLine) {
   EXPECT_THROW(readTsplib("/nonexistent/file.tsp"), IoError);
   expectFormatError("NAME: x\nTYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: EUC_2D\nNODE_COORD_SECTION\n1 0 0\n1 1 1\n",
                     "bad.tsp", "bad.tsp:7: bad or repeated node id 1");
+  expectFormatError("NAME: x\nDIMENSION: 99999999999\n", "bad.tsp",
+                    "bad.tsp:2: DIMENSION '99999999999' is out of range (at most 2147483647)");
+  expectFormatError("NAME: x\nDIMENSION: -3\n", "bad.tsp", "bad.tsp:2: DIMENSION '-3' is not a non-negative integer");
 }
 
 TEST(Tsplib, ADimensionTheDataCannotHoldFailsAtTheDataNotInAnAllocation) {

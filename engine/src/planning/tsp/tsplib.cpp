@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <unordered_set>
 
@@ -105,7 +106,9 @@ class Parser {
       size_t used = 0;
       const int v = std::stoi(s, &used);
       if (used == s.size() && v >= 0) return v;
-    } catch (const std::exception&) {
+    } catch (const std::out_of_range&) {
+      fail(field + " '" + s + "' is out of range (at most " + std::to_string(std::numeric_limits<int>::max()) + ")");
+    } catch (const std::invalid_argument&) {
     }
     fail(field + " '" + s + "' is not a non-negative integer");
   }
