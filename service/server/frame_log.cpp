@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 
 #include "pose/core/error.hpp"
@@ -82,9 +83,13 @@ std::vector<std::pair<uint64_t, std::filesystem::path>> listFrameLogs(const std:
   for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
     if (name.size() != 31 || name.rfind("frames-", 0) != 0 || name.substr(27) != ".wal") continue;
-    const std::string digits = name.substr(7, 20);
-    if (!std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) continue;
-    out.emplace_back(std::stoull(digits), e.path());
+    // Ours are %020llu of a uint64_t; 20 digits past its range (or not digits) are not ours.
+    // from_chars, not stoull: that would throw out_of_range at a stray name in the folder.
+    const char* digits = name.data() + 7;
+    uint64_t first = 0;
+    const auto [end, err] = std::from_chars(digits, digits + 20, first);
+    if (err != std::errc() || end != digits + 20) continue;
+    out.emplace_back(first, e.path());
   }
   std::sort(out.begin(), out.end());
   return out;

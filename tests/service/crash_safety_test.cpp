@@ -292,6 +292,22 @@ TEST(FrameLog, RoundTripAndEveryCutOfTheLastRecordIsATornTail) {
   EXPECT_THROW(service::FrameLogReader(foreign, "x"), FormatError);
 }
 
+TEST(FrameLog, StrayNamesInTheFolderAreNotLogsAndThrowNothing) {
+  // A 20-digit name past uint64_t's range once threw std::out_of_range out of the listing
+  // (and so out of a resume or a snapshot commit).
+  const fs::path dir = freshTmpDir("frame_log_names");
+  { service::FrameLogWriter w(dir, 18446744073709551615ull); }
+  for (const char* stray : {"frames-99999999999999999999.wal", "frames-1844674407370955161x.wal",
+                            "frames-+0000000000000000001.wal", "frames-00000000000000000001.txt"}) {
+    std::ofstream(dir / stray) << "x";
+  }
+  std::vector<std::pair<uint64_t, fs::path>> logs;
+  ASSERT_NO_THROW(logs = service::listFrameLogs(dir));
+  ASSERT_EQ(logs.size(), 1u);
+  EXPECT_EQ(logs[0].first, 18446744073709551615ull);
+  EXPECT_EQ(logs[0].second.filename(), service::frameLogName(18446744073709551615ull));
+}
+
 TEST(RobotStore, AKillDuringACommitLeavesTheOlderSnapshotAndItsLog) {
   const fs::path dir = freshTmpDir("robot_store");
   service::ServerOptions o;
