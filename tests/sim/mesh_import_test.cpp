@@ -211,6 +211,21 @@ TEST(MeshImport, TheSameModelInEveryUpAxisAndUnitLoadsToTheSameWorldBox) {
   EXPECT_EQ(importMeshFile((dir / "y.gltf").string()).mesh.vertices.size(), 16u);
 }
 
+TEST(MeshImport, AHostileColladaAssetBlockIsReadWithoutRecursion) {
+  // A 900 kB <up_axis> once overflowed the stack in std::regex (one frame per character).
+  const std::filesystem::path dir = test::freshTmpDir("mesh_hostile_asset");
+  std::ofstream(dir / "long_up.dae") << dae(std::string(900000, 'a'), kYUp, 1.0);
+  const ImportedMesh long_up = importMeshFile((dir / "long_up.dae").string());
+  EXPECT_EQ(long_up.frame.describe(), "Y_UP (Collada's default: no <up_axis>), 1 m per unit (declared by the file's <unit meter>)");
+  // Spaces around the axis are trimmed; a unit inside another tag is not the unit.
+  std::string spaced = dae("Z_UP", kZUp, 1.0);
+  spaced.replace(spaced.find("<up_axis>Z_UP"), 13, "<up_axis>\n  Z_UP  ");
+  spaced.replace(spaced.find("<unit meter=\"1\"/>"), 16, "<unitx meter=\"0.5\"/><unit name=\"m\" meter = \"1\"/>");
+  std::ofstream(dir / "spaced.dae") << spaced;
+  EXPECT_EQ(importMeshFile((dir / "spaced.dae").string()).frame.describe(),
+            "Z_UP (declared by the file's <up_axis>), 1 m per unit (declared by the file's <unit meter>)");
+}
+
 TEST(MeshImport, AModelThatDoesNotFitSaysWhatWasAppliedAndWhichOverrideFits) {
   const std::filesystem::path dir = test::freshTmpDir("mesh_misfit");
   // Authored z up but declared Y_UP: it lies on its side, reaching 2.5 m towards -y, through

@@ -10,7 +10,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 
 #include "pose/core/error.hpp"
@@ -36,6 +35,50 @@ struct ColladaAsset {
   std::optional<double> unit_m;
 };
 
+bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
+bool isWordChar(char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_'; }
+
+/// The text of the first <tag>…</tag> in `xml`, whitespace trimmed.
+std::optional<std::string> elementText(const std::string& xml, const std::string& tag) {
+  const std::string open = "<" + tag + ">", close = "</" + tag + ">";
+  const size_t a = xml.find(open);
+  if (a == std::string::npos) return std::nullopt;
+  size_t b = a + open.size();
+  const size_t e = xml.find(close, b);
+  if (e == std::string::npos) return std::nullopt;
+  size_t f = e;
+  while (b < f && isSpace(xml[b])) ++b;
+  while (f > b && isSpace(xml[f - 1])) --f;
+  return xml.substr(b, f - b);
+}
+
+/// The value of attribute `attr` (attr="…") in the first <tag …> of `xml`.
+std::optional<std::string> attributeOf(const std::string& xml, const std::string& tag, const std::string& attr) {
+  const std::string open = "<" + tag;
+  for (size_t a = xml.find(open); a != std::string::npos; a = xml.find(open, a + 1)) {
+    const size_t name_end = a + open.size();
+    if (name_end < xml.size() && isWordChar(xml[name_end])) continue;  // <unitx …>, not <unit …>
+    const size_t tag_end = xml.find('>', name_end);
+    if (tag_end == std::string::npos) return std::nullopt;
+    for (size_t k = xml.find(attr, name_end); k != std::string::npos && k < tag_end; k = xml.find(attr, k + 1)) {
+      if (isWordChar(xml[k - 1]) || (k + attr.size() < xml.size() && isWordChar(xml[k + attr.size()]))) continue;
+      size_t i = k + attr.size();
+      while (i < xml.size() && isSpace(xml[i])) ++i;
+      if (i == xml.size() || xml[i] != '=') continue;
+      ++i;
+      while (i < xml.size() && isSpace(xml[i])) ++i;
+      if (i == xml.size() || xml[i] != '"') continue;
+      const size_t q = xml.find('"', i + 1);
+      if (q == std::string::npos || q == i + 1) return std::nullopt;
+      return xml.substr(i + 1, q - i - 1);
+    }
+    return std::nullopt;
+  }
+  return std::nullopt;
+}
+
+// A scan, not std::regex: libstdc++'s regex executor recurses once per matched character,
+// so a hostile file with a long <up_axis> overflowed the stack (a crash, found by review).
 ColladaAsset colladaAsset(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string head(1 << 20, '\0');  // the asset block comes first
@@ -44,11 +87,10 @@ ColladaAsset colladaAsset(const std::string& path) {
   const size_t end = head.find("</asset>");
   if (end != std::string::npos) head.resize(end);
   ColladaAsset a;
-  std::smatch m;
-  if (std::regex_search(head, m, std::regex(R"(<up_axis>\s*([A-Za-z_]+)\s*</up_axis>)"))) a.up_axis = parseUpAxis(m[1]);
-  if (std::regex_search(head, m, std::regex(R"(<unit\b[^>]*\bmeter\s*=\s*"([^"]+)\")"))) {
+  if (const std::optional<std::string> up = elementText(head, "up_axis")) a.up_axis = parseUpAxis(*up);
+  if (const std::optional<std::string> unit = attributeOf(head, "unit", "meter")) {
     try {
-      a.unit_m = std::stod(m[1]);
+      a.unit_m = std::stod(*unit);
     } catch (const std::exception&) {
     }
   }
