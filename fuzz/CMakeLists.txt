@@ -5,7 +5,7 @@
 # corpus (fuzz/corpus/<name>); ./pose.sh fuzz [SECONDS] runs the libFuzzer build longer.
 set(POSE_FUZZ_HARNESSES
   rpc_requests wire_frame wire_image map_snapshot object_snapshot frame_log robot_store
-  scene_yaml tour_file tsplib vlm_reply parameters)
+  scene_yaml tour_file tsplib vlm_reply parameters mcap)
 set(POSE_FUZZ_SMOKE_SECONDS 4 CACHE STRING "seconds of each harness in ctest's fuzz smoke")
 
 add_library(pose_fuzz_support INTERFACE)
@@ -39,11 +39,12 @@ target_link_libraries(pose_fuzz_tour_file PRIVATE pose::sim)
 target_link_libraries(pose_fuzz_tsplib PRIVATE pose::planning)
 target_link_libraries(pose_fuzz_vlm_reply PRIVATE pose::vlm)
 target_link_libraries(pose_fuzz_parameters PRIVATE pose::methods)
+target_link_libraries(pose_fuzz_mcap PRIVATE pose::record)
 
 # Seeds from the tests' own builders (frames, requests, snapshots, logs): fuzz/corpus is
 # regenerated with `build/bin/pose_fuzz_seeds . fuzz/corpus` (text seeds are copied files).
 if(NOT POSE_FUZZ)
   add_executable(pose_fuzz_seeds make_seeds.cpp)
   target_include_directories(pose_fuzz_seeds PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_link_libraries(pose_fuzz_seeds PRIVATE pose_server pose_warnings)
+  target_link_libraries(pose_fuzz_seeds PRIVATE pose_server pose::record pose_warnings)
 endif()

@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "pose/map/map_snapshot.hpp"
+#include "pose/record/mcap_writer.hpp"
 #include "rpc_dispatch.hpp"
 #include "server/frame_log.hpp"
 #include "server/planning_session.hpp"
@@ -222,6 +223,26 @@ int main(int argc, char** argv) {
         std::string(R"({"format": 2, "robot_name": "r", "frames": 3, "map_file": "map-00000000000000000003.posemap"})") +
             std::string(1, '\0') + snap.map);
   write("robot_store", "legacy", std::string(R"({"frames": 2})") + std::string(1, '\0') + snap.map);
+
+  // Recordings: two channels (one with a schema) over several small chunks, and one chunk.
+  for (const size_t chunk_bytes : {size_t{64}, size_t{1} << 20}) {
+    const fs::path mcap = tmp.parent_path() / "pose_fuzz_seed.mcap";
+    {
+      record::McapWriter w(mcap, {chunk_bytes, "", "pose_fuzz_seeds"});
+      const uint16_t schema = w.addSchema("pose.Pose", "jsonschema", R"({"type": "object"})");
+      const uint16_t pose_ch = w.addChannel(schema, "/pose", "json", {{"frame", "map"}});
+      const uint16_t log_ch = w.addChannel(0, "/events", "json");
+      for (uint64_t k = 0; k < 4; ++k) {
+        w.write(pose_ch, k * 1000000000ull, R"({"x": )" + std::to_string(k) + "}");
+        if (k % 2 == 1) w.write(log_ch, k * 1000000000ull + 5, R"({"text": "plan"})");
+      }
+      w.close();
+    }
+    std::ifstream in(mcap, std::ios::binary);
+    write("mcap", chunk_bytes < 1024 ? "small_chunks.mcap" : "one_chunk.mcap",
+          std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()));
+    fs::remove(mcap);
+  }
 
   // Text seeds: the repository's own files and the tests' inputs.
   copyFiles(src / "scenes", ".yaml", "scene_yaml");
