@@ -37,6 +37,20 @@ sim::SpotParams spotParams(params::ParameterReader& p) {
   return s;
 }
 
+vlm::SessionOptions sessionOptions(params::ParameterReader& p) {
+  vlm::SessionOptions v;
+  v.max_keep = p.integer("vlm.max_keep");
+  v.consult_period_s = p.number("vlm.consult_period_s");
+  v.ttl_s = p.number("vlm.ttl_s");
+  v.heartbeat_period_s = p.number("vlm.heartbeat_period_s");
+  v.drift_tolerance_m = p.number("vlm.drift_tolerance_m");
+  v.idle_periods = p.integer("vlm.idle_periods");
+  v.regrow_fraction = p.number("vlm.regrow_fraction");
+  v.skip_unchanged = p.integer("vlm.skip_unchanged_consults") != 0;
+  v.input_tolerance = p.number("vlm.input_tolerance");
+  return v;
+}
+
 }  // namespace
 
 Profile buildProfile(const params::ParameterSet& parameters) {
@@ -125,16 +139,7 @@ Profile buildProfile(const params::ParameterSet& parameters) {
                           ") must lie in [0, 1)");
   }
 
-  vlm::SessionOptions& v = out.vlm_session;
-  v.max_keep = p.integer("vlm.max_keep");
-  v.consult_period_s = p.number("vlm.consult_period_s");
-  v.ttl_s = p.number("vlm.ttl_s");
-  v.heartbeat_period_s = p.number("vlm.heartbeat_period_s");
-  v.drift_tolerance_m = p.number("vlm.drift_tolerance_m");
-  v.idle_periods = p.integer("vlm.idle_periods");
-  v.regrow_fraction = p.number("vlm.regrow_fraction");
-  v.skip_unchanged = p.integer("vlm.skip_unchanged_consults") != 0;
-  v.input_tolerance = p.number("vlm.input_tolerance");
+  out.vlm_session = sessionOptions(p);
 
   if (const std::vector<std::string> unused = p.unread(); !unused.empty()) {
     std::string list;

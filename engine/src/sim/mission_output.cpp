@@ -23,6 +23,71 @@ void writeText(const std::filesystem::path& path, const std::string& text) {
   if (!out) throw IoError("cannot write '" + path.string() + "'");
 }
 
+using Json = nlohmann::ordered_json;
+
+Json vlmJson(const robot::VlmReport& v) {
+  return {{"provider", v.provider},
+          {"provider_is_model", v.provider_is_model},
+          {"note", v.provider_is_model ? "verdicts from a model" : "verdicts from " + v.provider},
+          {"sessions", v.sessions},
+          {"consults", v.consults},
+          {"skipped_consults", v.skipped_consults},
+          {"heartbeats", v.heartbeats},
+          {"arrivals", v.arrivals},
+          {"failed_calls", v.failures},
+          {"tokens_estimated", v.tokens_estimated},
+          {"tokens_k_total", v.tokens_k_at.empty() ? 0.0 : v.tokens_k_at.back().second}};
+}
+
+/// Where the wall time went: the one block that differs between runs of the same inputs.
+Json computeJson(const MissionResult& r, const GroundTruthStats& g) {
+  const double sim_s = r.metrics.t_end_s;
+  Json c = {{"wall_s", r.compute.wall_s},
+            {"sim_s", sim_s},
+            {"speedup", r.compute.wall_s > 0 ? sim_s / r.compute.wall_s : 0.0},
+            {"lidar_s", r.compute.lidar_s},
+            {"insert_s", r.compute.insert_s},
+            {"coverage_s", r.compute.coverage_s},
+            {"ground_truth_s", {{"flood_fill", g.solids_s}, {"surface", g.surface_s},
+                                {"observable", g.observable_s}, {"scene_volume", g.volume_s}}},
+            {"camera_s", r.compute.camera_s},
+            {"semantic_s", r.compute.semantic_s},
+            {"frames", r.metrics.frames},
+            {"scans", r.compute.scans},
+            {"points", r.compute.points}};
+  if (!r.compute.planner_cycle_ms.empty()) {
+    const CycleTimeStats p = cycleTimeStats(r.compute.planner_cycle_ms);
+    c["planner"] = {{"cycles", p.cycles}, {"mean_ms", p.mean_ms}, {"p95_ms", p.p95_ms}, {"max_ms", p.max_ms}};
+  }
+  return c;
+}
+
+Json timeseriesJson(const std::vector<TimeSample>& all, size_t from, size_t to) {
+  Json series = Json::array();
+  for (size_t i = from; i < to; ++i) {
+    const TimeSample& s = all[i];
+    series.push_back({{"t", s.t_s}, {"c_o", s.c_o}, {"c_s", s.c_s}, {"dist_m", s.dist_m}, {"n_post", s.n_post}});
+  }
+  return series;
+}
+
+Json completionJson(const Completion& c, const GroundTruth& truth, Json after_cutoff) {
+  Json per_target = Json::array();
+  for (size_t i = 0; i < truth.targets.size() && i < c.target_coverage.size(); ++i) {
+    per_target.push_back({{"name", truth.targets[i].name}, {"coverage", c.target_coverage[i]}});
+  }
+  return {{"reached", c.reached},
+          {"end_reason", c.end_reason},
+          {"t_s", c.t_s},
+          {"l_m", c.l_m},
+          {"n_post", c.n_post},
+          {"c_o", c.c_o},
+          {"c_s", c.c_s},
+          {"c_o_observable", c.c_o_observable},
+          {"targets", per_target},
+          {"timeseries_after_cutoff", std::move(after_cutoff)}};
+}
+
 }  // namespace
 
 CycleTimeStats cycleTimeStats(std::vector<double> ms) {
@@ -39,7 +104,7 @@ CycleTimeStats cycleTimeStats(std::vector<double> ms) {
 }
 
 std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
-  nlohmann::ordered_json j;
+  Json j;
   j["scene"] = r.metrics.scene;
   j["method"] = r.metrics.method;
   j["seed"] = r.metrics.seed;
@@ -53,22 +118,9 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
   j["c_o_max"] = truth.coMax();
   j["c_o_observable"] = r.metrics.c_o_observable;
   j["tokens_k"] = r.metrics.tokens_k;
-  if (r.metrics.vlm) {
-    j["vlm"] = {{"provider", r.metrics.vlm->provider},
-                {"provider_is_model", r.metrics.vlm->provider_is_model},
-                {"note", r.metrics.vlm->provider_is_model ? "verdicts from a model"
-                                                          : "verdicts from " + r.metrics.vlm->provider},
-                {"sessions", r.metrics.vlm->sessions},
-                {"consults", r.metrics.vlm->consults},
-                {"skipped_consults", r.metrics.vlm->skipped_consults},
-                {"heartbeats", r.metrics.vlm->heartbeats},
-                {"arrivals", r.metrics.vlm->arrivals},
-                {"failed_calls", r.metrics.vlm->failures},
-                {"tokens_estimated", r.metrics.vlm->tokens_estimated},
-                {"tokens_k_total", r.metrics.vlm->tokens_k_at.empty() ? 0.0 : r.metrics.vlm->tokens_k_at.back().second}};
-  }
+  if (r.metrics.vlm) j["vlm"] = vlmJson(*r.metrics.vlm);
   j["auc_o_own"] = r.metrics.auc_o_own;
-  nlohmann::ordered_json targets = nlohmann::ordered_json::array();
+  Json targets = Json::array();
   for (size_t i = 0; i < truth.targets.size(); ++i) {
     targets.push_back({{"name", truth.targets[i].name},
                        {"instance_id", truth.targets[i].instance_id},
@@ -105,53 +157,14 @@ std::string metricsJson(const MissionResult& r, const GroundTruth& truth) {
                  {"masks", f.masks},             {"masks_unknown_class", f.masks_unknown_class},
                  {"masks_empty", f.masks_empty}, {"masks_few_points", f.masks_few_points},
                  {"objects", r.metrics.objects}};
-  const double sim_s = r.metrics.t_end_s;
-  j["compute"] = {{"wall_s", r.compute.wall_s},
-                  {"sim_s", sim_s},
-                  {"speedup", r.compute.wall_s > 0 ? sim_s / r.compute.wall_s : 0.0},
-                  {"lidar_s", r.compute.lidar_s},
-                  {"insert_s", r.compute.insert_s},
-                  {"coverage_s", r.compute.coverage_s},
-                  {"ground_truth_s", {{"flood_fill", g.solids_s}, {"surface", g.surface_s},
-                                      {"observable", g.observable_s}, {"scene_volume", g.volume_s}}},
-                  {"camera_s", r.compute.camera_s},
-                  {"semantic_s", r.compute.semantic_s},
-                  {"frames", r.metrics.frames},
-                  {"scans", r.compute.scans},
-                  {"points", r.compute.points}};
-  if (!r.compute.planner_cycle_ms.empty()) {
-    const CycleTimeStats c = cycleTimeStats(r.compute.planner_cycle_ms);
-    j["compute"]["planner"] = {{"cycles", c.cycles}, {"mean_ms", c.mean_ms}, {"p95_ms", c.p95_ms}, {"max_ms", c.max_ms}};
-  }
+  j["compute"] = computeJson(r, g);
   j["collisions"] = r.metrics.collisions;
   // The paper's run up to where the rule stopped it; the samples after it go with the
   // completion.
   const std::vector<TimeSample>& all = r.metrics.timeseries;
   const size_t paper = std::min(r.metrics.paper_samples, all.size());
-  auto samples = [&](size_t from, size_t to) {
-    nlohmann::ordered_json series = nlohmann::ordered_json::array();
-    for (size_t i = from; i < to; ++i) {
-      const TimeSample& s = all[i];
-      series.push_back({{"t", s.t_s}, {"c_o", s.c_o}, {"c_s", s.c_s}, {"dist_m", s.dist_m}, {"n_post", s.n_post}});
-    }
-    return series;
-  };
-  const Completion& c = r.metrics.completion;
-  nlohmann::ordered_json per_target = nlohmann::ordered_json::array();
-  for (size_t i = 0; i < truth.targets.size() && i < c.target_coverage.size(); ++i) {
-    per_target.push_back({{"name", truth.targets[i].name}, {"coverage", c.target_coverage[i]}});
-  }
-  j["completion"] = {{"reached", c.reached},
-                     {"end_reason", c.end_reason},
-                     {"t_s", c.t_s},
-                     {"l_m", c.l_m},
-                     {"n_post", c.n_post},
-                     {"c_o", c.c_o},
-                     {"c_s", c.c_s},
-                     {"c_o_observable", c.c_o_observable},
-                     {"targets", per_target},
-                     {"timeseries_after_cutoff", samples(paper, all.size())}};
-  j["timeseries"] = samples(0, paper);
+  j["completion"] = completionJson(r.metrics.completion, truth, timeseriesJson(all, paper, all.size()));
+  j["timeseries"] = timeseriesJson(all, 0, paper);
   return j.dump(2) + "\n";
 }
 
@@ -196,7 +209,7 @@ void writeTopDownPng(const MissionResult& r, const SimWorld& world, const std::f
 }
 
 std::string trajectoryJson(const MissionResult& r, const SimWorld& world) {
-  nlohmann::ordered_json j;
+  Json j;
   j["scene"] = r.metrics.scene;
   j["size_m"] = {world.spec.size_m.x(), world.spec.size_m.y()};
   nlohmann::ordered_json objects = nlohmann::ordered_json::array();

@@ -80,13 +80,13 @@ std::vector<Eigen::Vector2d> reachablePositions(const SimWorld& world, const Spo
   return out;
 }
 
-double markObservable(const SimWorld& world, const SpotParams& spot, const std::vector<Eigen::Vector2d>& positions,
-                    const std::vector<SurfaceSample>& samples, const ObservabilityOptions& o,
-                    std::vector<TargetTruth>* targets) {
-  requireArgument(o.range_m > 0, "ObservabilityOptions", "range_m", o.range_m, "must be > 0");
-  const map::OccupancyMap keys(map::OccupancyMapOptions{.resolution_m = o.resolution_m});
-  // Aim points by voxel, thinned evenly to max_samples_per_voxel per (voxel, class).
-  tsl::robin_map<uint64_t, std::vector<uint32_t>, map::PackedBlockHash> by_key;
+namespace {
+
+/// Per voxel (packed key) the aim points that lie in it, thinned evenly to
+/// `max_per_voxel` per (voxel, class): a voxel is reached or not, however many aims it has.
+using AimsByVoxel = tsl::robin_map<uint64_t, std::vector<uint32_t>, map::PackedBlockHash>;
+AimsByVoxel aimsByVoxel(const map::OccupancyMap& keys, const std::vector<SurfaceSample>& samples, int max_per_voxel) {
+  AimsByVoxel by_key;
   for (uint32_t i = 0; i < samples.size(); ++i) by_key[semantic::packVoxelKey(keys.keyOf(samples[i].p_W))].push_back(i);
   for (auto it = by_key.begin(); it != by_key.end(); ++it) {
     std::vector<uint32_t>& v = it.value();
@@ -95,21 +95,25 @@ double markObservable(const SimWorld& world, const SpotParams& spot, const std::
     for (size_t lo = 0; lo < v.size();) {
       size_t hi = lo;
       while (hi < v.size() && samples[v[hi]].class_id == samples[v[lo]].class_id) ++hi;
-      const size_t n = hi - lo, m = std::min<size_t>(n, static_cast<size_t>(std::max(1, o.max_samples_per_voxel)));
+      const size_t n = hi - lo, m = std::min<size_t>(n, static_cast<size_t>(std::max(1, max_per_voxel)));
       for (size_t k = 0; k < m; ++k) kept.push_back(v[lo + k * n / m]);
       lo = hi;
     }
     v = std::move(kept);
   }
-  const double lidar_z = spot.body_height_m + spot.lidar_offset_B.z();
-  const double tilt = std::acos(std::cos(spot.pitch_max_rad) * std::cos(spot.roll_max_rad));
-  const double sin_elev_max = std::sin(std::min(kPi / 2, o.lidar_half_fov_rad + tilt));
-  std::vector<Vector3d> origins;
-  for (const Eigen::Vector2d& p : positions) origins.emplace_back(p.x(), p.y(), lidar_z);
-  // Which voxels returns on an object of a target class can land in. Every aim point is tried
-  // origin by origin (nearest first) until a ray reaches it; every ray that hits an object of
-  // the aim's class on the way marks the voxels within `reach` of its hit point (the noise
-  // margin along any ray, plus the aim spacing). Tasks are independent (deterministic union).
+  return by_key;
+}
+
+/// Per voxel the classes whose returns can land in it; `class | 0x8000` also without noise.
+using HitClasses = tsl::robin_map<uint64_t, std::vector<uint16_t>, map::PackedBlockHash>;
+
+/// Which voxels returns on an object of a target class can land in. Every aim point is tried
+/// origin by origin (nearest first) until a ray reaches it; every ray that hits an object of
+/// the aim's class on the way marks the voxels within `reach` of its hit point (the noise
+/// margin along any ray, plus the aim spacing). Tasks are independent (deterministic union).
+HitClasses castToAims(const SimWorld& world, const map::OccupancyMap& keys, const std::vector<Vector3d>& origins,
+                      const std::vector<SurfaceSample>& samples, const AimsByVoxel& by_key, double sin_elev_max,
+                      const ObservabilityOptions& o) {
   const double reach = o.noise_margin_m + o.aim_spacing_m;
   const int span = static_cast<int>(std::ceil(reach / o.resolution_m));
   struct Hit {
@@ -169,17 +173,35 @@ double markObservable(const SimWorld& world, const SpotParams& spot, const std::
       hits[ki].push_back({pk, static_cast<uint16_t>(cls & 0xFFFFu), (cls & 0x10000u) != 0});
     }
   });
-  // Per voxel the classes whose returns can land in it (bit 15: also without noise).
-  tsl::robin_map<uint64_t, std::vector<uint16_t>, map::PackedBlockHash> hit_classes;
+  HitClasses hit_classes;
   for (const auto& list : hits)
     for (const Hit& h : list) {
       hit_classes[h.key].push_back(h.class_id);
       if (h.exact) hit_classes[h.key].push_back(static_cast<uint16_t>(h.class_id | 0x8000u));
     }
+  return hit_classes;
+}
+
+}  // namespace
+
+double markObservable(const SimWorld& world, const SpotParams& spot, const std::vector<Eigen::Vector2d>& positions,
+                    const std::vector<SurfaceSample>& samples, const ObservabilityOptions& o,
+                    std::vector<TargetTruth>* targets) {
+  requireArgument(o.range_m > 0, "ObservabilityOptions", "range_m", o.range_m, "must be > 0");
+  const map::OccupancyMap keys(map::OccupancyMapOptions{.resolution_m = o.resolution_m});
+  const AimsByVoxel by_key = aimsByVoxel(keys, samples, o.max_samples_per_voxel);
+  const double lidar_z = spot.body_height_m + spot.lidar_offset_B.z();
+  const double tilt = std::acos(std::cos(spot.pitch_max_rad) * std::cos(spot.roll_max_rad));
+  const double sin_elev_max = std::sin(std::min(kPi / 2, o.lidar_half_fov_rad + tilt));
+  std::vector<Vector3d> origins;
+  for (const Eigen::Vector2d& p : positions) origins.emplace_back(p.x(), p.y(), lidar_z);
+  const HitClasses hit_classes = castToAims(world, keys, origins, samples, by_key, sin_elev_max, o);
   auto hitBy = [&](const map::VoxelKey& k, uint16_t cls) {
     const auto it = hit_classes.find(semantic::packVoxelKey(k));
     return it != hit_classes.end() && std::find(it->second.begin(), it->second.end(), cls) != it->second.end();
   };
+  // A target voxel is observable when a return of its class can land in it or in a neighbour
+  // along one of its face normals (a face on a voxel boundary lands on either side).
   size_t total = 0, exact_total = 0;
   for (TargetTruth& t : *targets) {
     t.observable.assign(t.voxels.size(), 0);

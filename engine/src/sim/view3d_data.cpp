@@ -33,6 +33,66 @@ nlohmann::ordered_json buffer(const std::vector<T>& values, const char* type, in
           {"data", base64Encode(packed.data(), packed_n)}};
 }
 
+
+nlohmann::ordered_json objectsJson(const MissionResult& r, const SimWorld& world,
+                                   const std::vector<semantic::OrientedBox>& boxes,
+                                   std::unordered_map<uint64_t, uint16_t>* object_of) {
+  std::set<std::string> target_classes;
+  for (const ObjectSpec& o : world.spec.objects) {
+    if (o.target) target_classes.insert(o.semantic_class);
+  }
+  nlohmann::ordered_json objects = nlohmann::ordered_json::array();
+  if (!r.outputs.objects) return objects;
+  for (size_t i = 0; i < r.outputs.objects->objects().size(); ++i) {
+    const auto& o = r.outputs.objects->objects()[i];
+    const std::string cls =
+        o->classId() < world.class_names.size() ? world.class_names[o->classId()] : std::to_string(o->classId());
+    const semantic::OrientedBox& b = boxes[i];
+    nlohmann::ordered_json axes = nlohmann::ordered_json::array();
+    for (int c = 0; c < 3; ++c) axes.push_back({b.axes(0, c), b.axes(1, c), b.axes(2, c)});
+    objects.push_back({{"id", o->id()},
+                       {"class", cls},
+                       {"target", target_classes.count(cls) > 0},
+                       {"voxels", o->voxelCount()},
+                       {"center", {b.center.x(), b.center.y(), b.center.z()}},
+                       {"axes", axes},
+                       {"size", {b.size.x(), b.size.y(), b.size.z()}}});
+    const auto index = static_cast<uint16_t>(std::min<size_t>(objects.size(), UINT16_MAX));
+    for (const map::VoxelKey& k : o->voxels()) (*object_of)[map::packVoxelKey(k)] = index;
+  }
+  return objects;
+}
+
+/// Occupied voxels of the map, plus object voxels the map does not hold occupied (a model
+/// keeps what fusion saw even where later scans cleared the cell), sorted by (z, y, x); and
+/// parallel to them the object each belongs to.
+void voxelBuffers(const map::OccupancyMap& occupancy, const std::unordered_map<uint64_t, uint16_t>& object_of,
+                  std::vector<int32_t>* voxel_keys, std::vector<uint16_t>* voxel_object) {
+  std::vector<std::array<int32_t, 3>> keys;
+  occupancy.forEachKnownVoxel([&](const map::VoxelKey& key, int16_t raw) {
+    if (occupancy.stateOf(raw) == map::VoxelState::kOccupied) keys.push_back({key.x(), key.y(), key.z()});
+  });
+  {
+    std::unordered_set<uint64_t> in_map;
+    for (const auto& k : keys) in_map.insert(map::packVoxelKey(map::VoxelKey(k[0], k[1], k[2])));
+    for (const auto& [packed, index] : object_of) {
+      if (in_map.count(packed) > 0) continue;
+      const map::VoxelKey k = map::unpackVoxelKey(packed);
+      keys.push_back({k.x(), k.y(), k.z()});
+    }
+  }
+  std::sort(keys.begin(), keys.end(), [](const auto& a, const auto& b) {
+    return std::tie(a[2], a[1], a[0]) < std::tie(b[2], b[1], b[0]);
+  });
+  voxel_keys->reserve(keys.size() * 3);
+  voxel_object->reserve(keys.size());
+  for (const auto& k : keys) {
+    voxel_keys->insert(voxel_keys->end(), k.begin(), k.end());
+    const auto it = object_of.find(map::packVoxelKey(map::VoxelKey(k[0], k[1], k[2])));
+    voxel_object->push_back(it == object_of.end() ? 0 : it->second);
+  }
+}
+
 }  // namespace
 
 std::string view3dDataJs(const MissionResult& r, const SimWorld& world, const std::vector<semantic::OrientedBox>& boxes) {
@@ -57,61 +117,12 @@ std::string view3dDataJs(const MissionResult& r, const SimWorld& world, const st
   j["c_o"] = r.metrics.c_o;
   j["c_s"] = r.metrics.c_s;
 
-  // Objects, and which object each voxel key belongs to.
-  std::set<std::string> target_classes;
-  for (const ObjectSpec& o : world.spec.objects) {
-    if (o.target) target_classes.insert(o.semantic_class);
-  }
+  // Objects, and which object (1-based index into "objects"; 0: none) each voxel key belongs to.
   std::unordered_map<uint64_t, uint16_t> object_of;
-  nlohmann::ordered_json objects = nlohmann::ordered_json::array();
-  if (r.outputs.objects) {
-    for (size_t i = 0; i < n_objects; ++i) {
-      const auto& o = r.outputs.objects->objects()[i];
-      const std::string cls =
-          o->classId() < world.class_names.size() ? world.class_names[o->classId()] : std::to_string(o->classId());
-      const semantic::OrientedBox& b = boxes[i];
-      nlohmann::ordered_json axes = nlohmann::ordered_json::array();
-      for (int c = 0; c < 3; ++c) axes.push_back({b.axes(0, c), b.axes(1, c), b.axes(2, c)});
-      objects.push_back({{"id", o->id()},
-                         {"class", cls},
-                         {"target", target_classes.count(cls) > 0},
-                         {"voxels", o->voxelCount()},
-                         {"center", {b.center.x(), b.center.y(), b.center.z()}},
-                         {"axes", axes},
-                         {"size", {b.size.x(), b.size.y(), b.size.z()}}});
-      const auto index = static_cast<uint16_t>(std::min<size_t>(objects.size(), UINT16_MAX));
-      for (const map::VoxelKey& k : o->voxels()) object_of[map::packVoxelKey(k)] = index;
-    }
-  }
-  j["objects"] = objects;
-
-  // Occupied voxels of the map, plus object voxels the map does not hold occupied (a
-  // model keeps what fusion saw even where later scans cleared the cell).
-  std::vector<std::array<int32_t, 3>> keys;
-  r.outputs.map->forEachKnownVoxel([&](const map::VoxelKey& key, int16_t raw) {
-    if (r.outputs.map->stateOf(raw) == map::VoxelState::kOccupied) keys.push_back({key.x(), key.y(), key.z()});
-  });
-  {
-    std::unordered_set<uint64_t> in_map;
-    for (const auto& k : keys) in_map.insert(map::packVoxelKey(map::VoxelKey(k[0], k[1], k[2])));
-    for (const auto& [packed, index] : object_of) {
-      if (in_map.count(packed) > 0) continue;
-      const map::VoxelKey k = map::unpackVoxelKey(packed);
-      keys.push_back({k.x(), k.y(), k.z()});
-    }
-  }
-  std::sort(keys.begin(), keys.end(), [](const auto& a, const auto& b) {
-    return std::tie(a[2], a[1], a[0]) < std::tie(b[2], b[1], b[0]);
-  });
+  j["objects"] = objectsJson(r, world, boxes, &object_of);
   std::vector<int32_t> voxel_keys;
   std::vector<uint16_t> voxel_object;
-  voxel_keys.reserve(keys.size() * 3);
-  voxel_object.reserve(keys.size());
-  for (const auto& k : keys) {
-    voxel_keys.insert(voxel_keys.end(), k.begin(), k.end());
-    const auto it = object_of.find(map::packVoxelKey(map::VoxelKey(k[0], k[1], k[2])));
-    voxel_object.push_back(it == object_of.end() ? 0 : it->second);
-  }
+  voxelBuffers(*r.outputs.map, object_of, &voxel_keys, &voxel_object);
 
   std::vector<double> track;
   for (const TrackPoint& p : r.outputs.track) {
