@@ -123,6 +123,46 @@ TEST(McapReader, FlippedBytesAreReportedNeverCrash) {
   EXPECT_EQ(refused, trials);
 }
 
+// Found by pose_fuzz_mcap: a SummaryOffset whose group_start + group_length wraps past 2^64
+// passed the bounds check and the reader indexed the file at group_start (out of bounds).
+TEST(McapReader, ASummaryOffsetThatWrapsPastTheFileIsRefused) {
+  std::string bytes = readBytes(writeSample("mcap_wrap"));
+  auto u64 = [&](size_t at) {
+    uint64_t v = 0;
+    for (int k = 7; k >= 0; --k) v = (v << 8) | static_cast<uint8_t>(bytes[at + static_cast<size_t>(k)]);
+    return v;
+  };
+  auto put64 = [&](size_t at, uint64_t v) {
+    for (int k = 0; k < 8; ++k) bytes[at + static_cast<size_t>(k)] = static_cast<char>((v >> (8 * k)) & 0xFF);
+  };
+  size_t summary_offset = 0, footer = 0;
+  for (size_t at = 8; at + 9 <= bytes.size() - 8;) {  // records between the two magics
+    const auto op = static_cast<uint8_t>(bytes[at]);
+    if (op == 0x0E && summary_offset == 0) summary_offset = at;
+    if (op == 0x02) footer = at;
+    at += 9 + u64(at + 1);
+  }
+  ASSERT_NE(summary_offset, 0u);
+  ASSERT_NE(footer, 0u);
+  const auto group = bytes[summary_offset + 9];
+  const uint64_t length = u64(summary_offset + 9 + 1 + 8);
+  const uint64_t start = ~uint64_t{0} - length + 2;  // start + length == 1 (mod 2^64)
+  put64(summary_offset + 9 + 1, start);
+  for (int k = 0; k < 4; ++k) bytes[footer + 9 + 16 + static_cast<size_t>(k)] = 0;  // summary CRC: unchecked
+  // The file sits in a larger buffer whose byte at file + start (wrapped: before the file)
+  // holds the group's opcode, so a reader that indexes there finds what it looks for.
+  const size_t before = static_cast<size_t>(0 - start);
+  std::string buffer(before + 16, '\0');
+  buffer[16] = group;
+  buffer += bytes;
+  try {
+    parseMcap(std::string_view(buffer).substr(before + 16), "wrapped");
+    FAIL() << "accepted";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("points outside its group"), std::string::npos) << e.what();
+  }
+}
+
 TEST(McapWriter, RefusesUnknownIds) {
   const fs::path p = test::freshTmpDir("mcap_ids") / "ids.mcap";
   McapWriter w(p);

@@ -290,7 +290,8 @@ class Parser {
         const auto group = r.get<uint8_t>("SummaryOffset.group_opcode");
         const auto at = r.get<uint64_t>("SummaryOffset.group_start");
         const auto length = r.get<uint64_t>("SummaryOffset.group_length");
-        if (at + length > r.pos() || bytes_[at] != static_cast<char>(group)) {
+        // Compared without at + length, which a hostile group_start wraps past 2^64.
+        if (at >= r.pos() || length > r.pos() - at || bytes_[at] != static_cast<char>(group)) {
           r.fail("SummaryOffset of opcode " + std::to_string(group) + " points outside its group");
         }
         break;
