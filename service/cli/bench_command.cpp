@@ -17,6 +17,7 @@
 #include "pose/core/error.hpp"
 #include "pose/eval/suite.hpp"
 #include "pose/methods/registry.hpp"
+#include "pose/sim/mission.hpp"
 
 namespace pose::cli {
 namespace {
@@ -135,6 +136,14 @@ BenchArgs validated(BenchArgs a) {
     } catch (const InvalidArgument& e) {
       throw InvalidArgument(std::string("pose bench: ") + e.what());
     }
+  }
+  sim::MissionOptions mission;  // the mission options every run is given: refused here, not run by run
+  mission.time_limit_s = a.time_limit_s;
+  mission.start_jitter_m = a.start_jitter_m;
+  try {
+    mission.validate();
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(std::string("pose bench: ") + e.what());
   }
   if (!a.params_file.empty()) a.params_file = fs::absolute(a.params_file).string();
   validateBackendOptions(a);

@@ -251,6 +251,7 @@ int runSim(const SimArgs& a) {
   options.seed = a.seed;
   options.semantic_mapping = !a.no_semantic;
   options.run_to_completion = !a.stop_at_cutoff;
+  options.validate();  // before the ground truth, which takes seconds to minutes
   std::printf("pose sim: scene %s (%.1f x %.1f m, %zu objects), method %s, seed %llu, profile %s\n", spec.name.c_str(),
               spec.size_m.x(), spec.size_m.y(), spec.objects.size(), a.method.c_str(),
               static_cast<unsigned long long>(a.seed), profile.name.c_str());

@@ -242,5 +242,24 @@ TEST(SuiteEndToEnd, TinySuiteTablesMatchTheRunFiles) {
   EXPECT_EQ(withoutCompute(again / "metrics.json"), withoutCompute(out / "runs" / "hall" / "pose-wo-vp" / "seed_2" / "metrics.json"));
 }
 
+// Options under which a mission would not end are refused up front, naming the field: by
+// `pose bench` before any run starts, by `pose sim` before the ground truth.
+TEST(SuiteEndToEnd, AMissionThatWouldNotEndIsRefusedBeforeAnyRun) {
+  const fs::path d = tmpDir("suite_refused");
+  const std::string bench = std::string(POSE_BINARY) + " bench --scenes factory_a --methods sedem --runs 1 " +
+                            "--time-limit 1e300 --out " + (d / "suite").string() + " > " + (d / "bench.log").string() +
+                            " 2>&1";
+  EXPECT_NE(std::system(bench.c_str()), 0);
+  EXPECT_NE(readFile(d / "bench.log").find("pose bench: MissionOptions: time_limit_s"), std::string::npos)
+      << readFile(d / "bench.log");
+  EXPECT_FALSE(fs::exists(d / "suite" / "runs"));
+  const std::string sim = std::string(POSE_BINARY) + " sim --scene factory_a --method sedem --scan-rate 1e9 --out " +
+                          (d / "sim").string() + " > " + (d / "sim.log").string() + " 2>&1";
+  EXPECT_NE(std::system(sim.c_str()), 0);
+  const std::string log = readFile(d / "sim.log");
+  EXPECT_NE(log.find("MissionOptions: scan_rate_hz = 1e+09 (must lie in (0, 100])"), std::string::npos) << log;
+  EXPECT_EQ(log.find("ground truth:"), std::string::npos) << log;
+}
+
 }  // namespace
 }  // namespace pose::eval

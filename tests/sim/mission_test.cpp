@@ -210,6 +210,55 @@ TEST(Mission, ATourThroughAnObstacleIsRefusedNamingTheStep) {
   }
 }
 
+// A mission's length is bounded by its options: absurd ones are refused naming the field,
+// before any ground truth or scan is computed (`pose sim --scan-rate 1e9` used to run on).
+TEST(Mission, OptionsThatWouldNotEndOrMeanNothingAreRefusedNamingTheField) {
+  // What validate() says of the default options with one field changed.
+  auto verdict = [](void (*change)(MissionOptions&)) {
+    MissionOptions o;
+    change(o);
+    try {
+      o.validate();
+    } catch (const InvalidArgument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const auto npos = std::string::npos;
+  EXPECT_EQ(verdict([](MissionOptions&) {}), "no error");
+  EXPECT_NE(verdict([](MissionOptions& o) { o.scan_rate_hz = 1e9; }).find("scan_rate_hz"), npos);
+  EXPECT_NE(verdict([](MissionOptions& o) { o.scan_rate_hz = 0; }).find("(0, 100]"), npos);
+  EXPECT_EQ(verdict([](MissionOptions& o) { o.scan_rate_hz = MissionOptions::kMaxScanRateHz; }),
+            "no error");
+  EXPECT_NE(verdict([](MissionOptions& o) { o.time_limit_s = 1e300; }).find("time_limit_s"), npos);
+  EXPECT_NE(verdict([](MissionOptions& o) { o.time_limit_s = std::nan(""); }).find("time_limit_s"),
+            npos);
+  EXPECT_NE(verdict([](MissionOptions& o) { o.sample_period_s = INFINITY; }).find("sample_period"),
+            npos);
+  EXPECT_NE(verdict([](MissionOptions& o) { o.start_jitter_m = -1; }).find("start_jitter_m"), npos);
+  EXPECT_NE(verdict([](MissionOptions& o) { o.camera_period_s = -3; }).find("camera_period_s"), npos);
+  EXPECT_NE(verdict([](MissionOptions& o) { o.lidar.channels = 100000000; }).find("channels"), npos);
+  // runMission checks the same before its first scan.
+  const SimWorld world = oneTargetWorld();
+  const SpotParams spot;
+  const GroundTruth truth = buildGroundTruth(world, spot, {});
+  ScriptedTour tour({{robot::Command::Kind::kMove, 3, 6}});
+  MissionOptions fast;
+  fast.scan_rate_hz = 1e9;
+  EXPECT_THROW(runMission(world, truth, spot, tour, fast), InvalidArgument);
+}
+
+TEST(GroundTruth, ANegativeRangeNoiseIsRefusedNotCountedAsNothingObservable) {
+  GroundTruthOptions g;
+  g.range_noise_std_m = -1;
+  try {
+    buildGroundTruth(oneTargetWorld(), SpotParams{}, g);
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("range_noise_std_m"), std::string::npos) << e.what();
+  }
+}
+
 TEST(TourFiles, ParseAndRejectBadSteps) {
   const std::vector<robot::Command> steps =
       parseTour("steps:\n  - move: [1, 2]\n  - turn_deg: 90\n  - observe: {pitch_deg: -30, hold_s: 2}\n", "t.yaml");

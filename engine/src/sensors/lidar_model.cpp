@@ -7,23 +7,27 @@
 
 namespace pose::sensors {
 
-LidarModel::LidarModel(const LidarOptions& o) : options_(o) {
-  requireArgument(o.channels >= 1 && o.channels <= 4096, "LidarOptions", "channels", o.channels,
+void LidarOptions::validate() const {
+  requireArgument(channels >= 1 && channels <= 4096, "LidarOptions", "channels", channels,
                   "must lie in [1, 4096]");
-  requireArgument(o.columns >= 1 && o.columns <= 65536, "LidarOptions", "columns", o.columns,
+  requireArgument(columns >= 1 && columns <= 65536, "LidarOptions", "columns", columns,
                   "must lie in [1, 65536]");
-  requireArgument(std::isfinite(o.elevation_min_rad) && o.elevation_min_rad >= -kPi / 2,
-                  "LidarOptions", "elevation_min_rad", o.elevation_min_rad, "must be >= -pi/2");
-  requireArgument(std::isfinite(o.elevation_max_rad) && o.elevation_max_rad <= kPi / 2,
-                  "LidarOptions", "elevation_max_rad", o.elevation_max_rad, "must be <= pi/2");
-  requireArgument(o.elevation_min_rad <= o.elevation_max_rad, "LidarOptions",
-                  "elevation_min_rad", o.elevation_min_rad, "must be <= elevation_max_rad");
-  requireArgument(o.min_range_m >= 0.0, "LidarOptions", "min_range_m", o.min_range_m,
+  requireArgument(std::isfinite(elevation_min_rad) && elevation_min_rad >= -kPi / 2,
+                  "LidarOptions", "elevation_min_rad", elevation_min_rad, "must be >= -pi/2");
+  requireArgument(std::isfinite(elevation_max_rad) && elevation_max_rad <= kPi / 2,
+                  "LidarOptions", "elevation_max_rad", elevation_max_rad, "must be <= pi/2");
+  requireArgument(elevation_min_rad <= elevation_max_rad, "LidarOptions",
+                  "elevation_min_rad", elevation_min_rad, "must be <= elevation_max_rad");
+  requireArgument(min_range_m >= 0.0, "LidarOptions", "min_range_m", min_range_m,
                   "must be >= 0");
-  requireArgument(std::isfinite(o.max_range_m) && o.max_range_m > o.min_range_m, "LidarOptions",
-                  "max_range_m", o.max_range_m, "must be finite and > min_range_m");
-  requireArgument(std::isfinite(o.range_noise_std_m) && o.range_noise_std_m >= 0.0,
-                  "LidarOptions", "range_noise_std_m", o.range_noise_std_m, "must be >= 0");
+  requireArgument(std::isfinite(max_range_m) && max_range_m > min_range_m, "LidarOptions",
+                  "max_range_m", max_range_m, "must be finite and > min_range_m");
+  requireArgument(std::isfinite(range_noise_std_m) && range_noise_std_m >= 0.0,
+                  "LidarOptions", "range_noise_std_m", range_noise_std_m, "must be >= 0");
+}
+
+LidarModel::LidarModel(const LidarOptions& o) : options_(o) {
+  o.validate();
 
   directions_S_.reserve(static_cast<size_t>(o.channels) * o.columns);
   for (int c = 0; c < o.channels; ++c) {

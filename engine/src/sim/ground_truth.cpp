@@ -155,6 +155,8 @@ double TargetTruth::coMax() const {
 GroundTruth buildSurfaceTruth(const SimWorld& world, const SpotParams& spot, const GroundTruthOptions& options) {
   requireArgument(options.oracle_spacing_m > 0, "GroundTruthOptions", "oracle_spacing_m", options.oracle_spacing_m,
                   "must be > 0");
+  requireArgument(options.range_noise_std_m >= 0 && std::isfinite(options.range_noise_std_m), "GroundTruthOptions",
+                  "range_noise_std_m", options.range_noise_std_m, "must be finite and >= 0");
   GroundTruth truth;
   truth.resolution_m = options.resolution_m;
   map::OccupancyMap keys(map::OccupancyMapOptions{.resolution_m = options.resolution_m});

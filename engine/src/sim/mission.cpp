@@ -95,6 +95,20 @@ double areaUnderCoverage(const std::vector<TimeSample>& series, double t_end_s) 
   return area / t_end_s;
 }
 
+void MissionOptions::validate() const {
+  requireArgument(scan_rate_hz > 0 && scan_rate_hz <= kMaxScanRateHz, "MissionOptions", "scan_rate_hz",
+                  scan_rate_hz, "must lie in (0, 100]");
+  requireArgument(sample_period_s > 0 && std::isfinite(sample_period_s), "MissionOptions", "sample_period_s",
+                  sample_period_s, "must be finite and > 0");
+  requireArgument(time_limit_s > 0 && time_limit_s <= kMaxTimeLimitS, "MissionOptions", "time_limit_s",
+                  time_limit_s, "must lie in (0, 86400]");
+  requireArgument(camera_period_s >= 0 && std::isfinite(camera_period_s), "MissionOptions", "camera_period_s",
+                  camera_period_s, "must be finite and >= 0");
+  requireArgument(start_jitter_m >= 0 && std::isfinite(start_jitter_m), "MissionOptions", "start_jitter_m",
+                  start_jitter_m, "must be finite and >= 0");
+  lidar.validate();
+}
+
 robot::BodyState startState(const SimWorld& world, const SpotParams& spot, const MissionOptions& o) {
   const auto& starts = world.spec.starts;
   const PlanarPose& start = starts[static_cast<size_t>((o.seed == 0 ? 0 : o.seed - 1) % starts.size())];
@@ -199,9 +213,7 @@ mapping::FrameMapperOptions mapperOptions(const SimWorld& world, const MissionOp
 }
 
 const MissionOptions& validated(const MissionOptions& o, const GroundTruth& truth) {
-  requireArgument(o.scan_rate_hz > 0, "MissionOptions", "scan_rate_hz", o.scan_rate_hz, "must be > 0");
-  requireArgument(o.sample_period_s > 0, "MissionOptions", "sample_period_s", o.sample_period_s, "must be > 0");
-  requireArgument(o.time_limit_s > 0, "MissionOptions", "time_limit_s", o.time_limit_s, "must be > 0");
+  o.validate();
   requireArgument(std::abs(o.resolution_m - truth.resolution_m) < 1e-12, "MissionOptions", "resolution_m",
                   o.resolution_m, "must equal the ground truth's resolution");
   return o;

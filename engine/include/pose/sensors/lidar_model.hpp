@@ -18,6 +18,9 @@ struct LidarOptions {
   double min_range_m = 0.3;   ///< returns closer than this are dropped (sensor housing)
   double max_range_m = 50.0;  ///< no return beyond this
   double range_noise_std_m = 0.0;  ///< Gaussian range noise σ; 0 = exact ranges
+
+  /// Throws InvalidArgument naming the first bad field (what LidarModel's constructor checks).
+  void validate() const;
 };
 
 /// One scan in the world frame. Index i of every vector refers to the same return.

@@ -73,6 +73,12 @@ struct MissionOptions {
   /// limit); false: stop at the cutoff, as the paper's runs do (completion then is not
   /// reached unless the source ended first).
   bool run_to_completion = true;
+
+  /// Throws InvalidArgument naming the first bad field. Bounded so that a mission's length
+  /// is: at most kMaxScanRateHz scans per simulated second, at most kMaxTimeLimitS of them.
+  void validate() const;
+  static constexpr double kMaxScanRateHz = 100.0;   ///< 5× the fastest spinning LiDARs (20 Hz)
+  static constexpr double kMaxTimeLimitS = 86400.0; ///< a day; the paper's missions are ≤ 20 min
 };
 
 struct TimeSample {
