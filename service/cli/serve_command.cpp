@@ -92,9 +92,11 @@ CommandRunner addServeCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--frame-wait", a->frame_wait_s, "seconds NextCommand waits for the frames it names")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 3600.0));
   cmd->add_option("--grace", a->grace_s, "seconds running unary calls get to finish at shutdown")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, service::PlanningServer::kMaxGraceS));
   // Crash safety (docs/usage.md: the frame log and snapshots).
   cmd->add_option("--wal-sync", a->wal_sync, "when the frame log reaches the disk: always, batch, interval, none")
       ->capture_default_str()

@@ -1,7 +1,10 @@
 #include "server/planning_server.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -9,6 +12,7 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
 
+#include "pose/core/error.hpp"
 #include "server/services.hpp"
 
 namespace pose::service {
@@ -40,6 +44,52 @@ void checkPem(const std::string& pem, const std::string& path, bool key) {
   }
 }
 
+bool within(double v, double lo, double hi) { return v >= lo && v <= hi; }  // false for NaN
+
+/// What the options must be before anything binds; CLI11's range checks let a NaN through,
+/// and gRPC binds "host:99999" to some other port instead of failing.
+void validateOptions(const ServerOptions& o) {
+  if (o.tls_cert_path.empty() != o.tls_key_path.empty()) {
+    throw InvalidArgument("TLS needs both a certificate and a key (got only one)");
+  }
+  if (o.max_message_bytes <= 0) throw InvalidArgument("max_message_bytes must be > 0");
+  if (!(o.wal_sync_ms > 0) || !(o.snapshot_interval_s > 0)) {
+    throw InvalidArgument("wal_sync_ms and snapshot_interval_s must be > 0");
+  }
+  const size_t colon = o.listen.rfind(':');
+  const std::string port = colon == std::string::npos ? "" : o.listen.substr(colon + 1);
+  if (!port.empty() && port.find_first_not_of("0123456789") == std::string::npos &&
+      (port.size() > 5 || std::stoi(port) > 65535)) {
+    throw InvalidArgument("--listen '" + o.listen + "': port " + port + " is not in [0, 65535]");
+  }
+  requireArgument(within(o.frame_wait_s, 0.0, 3600.0), "ServerOptions", "frame_wait_s (--frame-wait)",
+                  o.frame_wait_s, "must lie in [0, 3600]");
+  const ServiceLimits& l = o.limits;
+  requireArgument(l.max_session_area_m2 > 0 && std::isfinite(l.max_session_area_m2), "ServiceLimits",
+                  "max_session_area_m2", l.max_session_area_m2, "must be finite and > 0");
+  requireArgument(l.max_session_height_m > 0 && std::isfinite(l.max_session_height_m), "ServiceLimits",
+                  "max_session_height_m", l.max_session_height_m, "must be finite and > 0");
+  requireArgument(within(l.max_coordinate_m, 1.0, 1e6), "ServiceLimits", "max_coordinate_m", l.max_coordinate_m,
+                  "must lie in [1, 1e6]");
+  requireArgument(l.max_tsp_time_ms > 0 && std::isfinite(l.max_tsp_time_ms), "ServiceLimits", "max_tsp_time_ms",
+                  l.max_tsp_time_ms, "must be finite and > 0");
+}
+
+/// The state folder exists (or is made) and takes files: found at start, not when the first
+/// robot's session cannot be saved.
+void requireWritableDir(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  const std::filesystem::path probe = dir / ".pose_write_probe";
+  if (!ec) {
+    std::ofstream(probe) << "";
+    if (!std::filesystem::exists(probe, ec)) ec = std::make_error_code(std::errc::permission_denied);
+    std::error_code ignored;
+    std::filesystem::remove(probe, ignored);
+  }
+  if (ec) throw IoError("--state-dir '" + dir.string() + "' cannot hold the server's state (" + ec.message() + ")");
+}
+
 }  // namespace
 
 struct PlanningServer::Impl {
@@ -66,13 +116,8 @@ PlanningServer::~PlanningServer() { shutdown(0.0); }
 
 void PlanningServer::start() {
   const ServerOptions& o = impl_->state.options();
-  if (o.tls_cert_path.empty() != o.tls_key_path.empty()) {
-    throw InvalidArgument("TLS needs both a certificate and a key (got only one)");
-  }
-  if (o.max_message_bytes <= 0) throw InvalidArgument("max_message_bytes must be > 0");
-  if (!(o.wal_sync_ms > 0) || !(o.snapshot_interval_s > 0)) {
-    throw InvalidArgument("wal_sync_ms and snapshot_interval_s must be > 0");
-  }
+  validateOptions(o);
+  if (!o.state_dir.empty()) requireWritableDir(o.state_dir);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
@@ -133,6 +178,7 @@ void PlanningServer::start() {
 int PlanningServer::port() const { return impl_->port; }
 
 void PlanningServer::shutdown(double grace_s) {
+  if (std::isnan(grace_s)) grace_s = 0.0;
   {
     std::lock_guard lock(impl_->mu);
     if (impl_->stopped) return;
@@ -149,7 +195,7 @@ void PlanningServer::shutdown(double grace_s) {
   impl_->state.cancelLongCalls();
   impl_->state.syncLogs();  // whatever happens next, the accepted frames are on disk
   const auto deadline = std::chrono::system_clock::now() +
-                        std::chrono::milliseconds(static_cast<int64_t>(std::max(0.0, grace_s) * 1000));
+                        std::chrono::milliseconds(static_cast<int64_t>(std::clamp(grace_s, 0.0, kMaxGraceS) * 1000));
   impl_->server->Shutdown(deadline);
   impl_->server->Wait();
   const size_t saved = impl_->state.saveAll();

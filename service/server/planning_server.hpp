@@ -64,6 +64,8 @@ class PlanningServer {
   /// (UNAVAILABLE / CANCELLED), syncs every frame log, gives running unary calls `grace_s`
   /// to finish, then snapshots each open session (with a state_dir). Idempotent.
   void shutdown(double grace_s = 2.0);
+  /// The longest grace shutdown() gives (a longer one, or a NaN, is clamped to [0, this]).
+  static constexpr double kMaxGraceS = 600.0;
 
  private:
   struct Impl;

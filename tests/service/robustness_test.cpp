@@ -3,6 +3,7 @@
 // answered well while the server goes on serving.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -451,6 +452,45 @@ TEST(Regression, ATlsKeyThatIsACertificateIsNamedAsSuch) {
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("holds a certificate, not a private key"), std::string::npos) << e.what();
   }
+}
+
+// Options the operator got wrong are refused at start, naming the flag: "host:99999" used to
+// bind some other port, a NaN passed CLI11's range checks (a NaN area limit let any session
+// bounds through), and an unwritable --state-dir was found only when a session was saved.
+TEST(Regression, BadServerOptionsAreRefusedAtStartNamingTheFlag) {
+  auto refusal = [](void (*change)(service::ServerOptions&)) {
+    service::ServerOptions o;
+    o.listen = "127.0.0.1:0";
+    o.log = nullptr;
+    change(o);
+    service::PlanningServer s(o);
+    try {
+      s.start();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("started on port " + std::to_string(s.port()));
+  };
+  const auto npos = std::string::npos;
+  EXPECT_NE(refusal([](service::ServerOptions&) {}).find("started"), npos);
+  EXPECT_NE(refusal([](service::ServerOptions& o) { o.listen = "127.0.0.1:99999"; }).find("port 99999 is not in"),
+            npos);
+  EXPECT_NE(refusal([](service::ServerOptions& o) { o.listen = "127.0.0.1:123456789012"; }).find("is not in"), npos);
+  EXPECT_NE(refusal([](service::ServerOptions& o) { o.frame_wait_s = std::nan(""); }).find("--frame-wait"), npos);
+  EXPECT_NE(refusal([](service::ServerOptions& o) { o.frame_wait_s = -1; }).find("--frame-wait"), npos);
+  EXPECT_NE(refusal([](service::ServerOptions& o) { o.limits.max_session_area_m2 = std::nan(""); })
+                .find("max_session_area_m2"),
+            npos);
+  EXPECT_NE(refusal([](service::ServerOptions& o) { o.limits.max_tsp_time_ms = INFINITY; }).find("max_tsp_time_ms"),
+            npos);
+  EXPECT_NE(refusal([](service::ServerOptions& o) { o.state_dir = "/proc/pose_state"; }).find("--state-dir"), npos);
+  // A grace past the cap (or a NaN) is clamped, not overflowed into a wait without end.
+  service::ServerOptions o;
+  o.listen = "127.0.0.1:0";
+  o.log = nullptr;
+  service::PlanningServer s(o);
+  s.start();
+  s.shutdown(std::nan(""));
 }
 
 }  // namespace
