@@ -39,6 +39,16 @@ target_include_directories(pose_planning_test PRIVATE ${PROJECT_SOURCE_DIR}/engi
 target_compile_definitions(pose_planning_test PRIVATE
                            POSE_TSP_CORPUS="${PROJECT_SOURCE_DIR}/bench/data/planner_tsp_corpus.txt"
                            POSE_TSP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/planning/data")
+# `pose tsp`: its one-line JSON (a contract: the quality report and outside checks read it),
+# and a search told to run without end refused by name.
+add_test(NAME pose_tsp_cli_json
+         COMMAND pose tsp ${CMAKE_CURRENT_SOURCE_DIR}/planning/data/berlin52.tsp --json --iterations 200)
+set_tests_properties(pose_tsp_cli_json PROPERTIES
+  PASS_REGULAR_EXPRESSION "^{\"n\": 52, \"length\": 7542, \"ms\": [0-9]+\\.[0-9]+}\n$" TIMEOUT 60)
+add_test(NAME pose_tsp_cli_endless_refused
+         COMMAND pose tsp ${CMAKE_CURRENT_SOURCE_DIR}/planning/data/berlin52.tsp --time-ms inf)
+set_tests_properties(pose_tsp_cli_endless_refused PROPERTIES
+  PASS_REGULAR_EXPRESSION "--time-ms inf with --iterations -1 would search without end" TIMEOUT 20)
 pose_add_test(pose_sim_test
   SOURCES sim/scene_test.cpp sim/mission_test.cpp sim/ground_truth_test.cpp
           sim/mesh_import_test.cpp

@@ -1,9 +1,11 @@
 // `pose tsp FILE`: solve a TSPLIB instance with the planner's tour solver.
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "cli/commands.hpp"
+#include "pose/core/error.hpp"
 #include "pose/planning/tsp/tsp_solver.hpp"
 #include "pose/planning/tsp/tsplib.hpp"
 
@@ -21,6 +23,10 @@ struct TspArgs {
 };
 
 int runTsp(const TspArgs& args) {
+  if (std::isinf(args.time_ms) && args.iterations < 0) {
+    throw InvalidArgument("pose tsp: --time-ms inf with --iterations -1 would search without end (give a finite "
+                          "--time-ms or a number of --iterations)");
+  }
   const planning::TsplibInstance inst = planning::readTsplib(args.file);
   const planning::TourEnds ends =
       args.open ? planning::TourEnds::openFrom(0) : planning::TourEnds::closed(0);
