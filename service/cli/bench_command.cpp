@@ -124,9 +124,16 @@ void writeRunSummary(const BenchArgs& a, const BackendResult& b, size_t total) {
 }
 
 /// Fills the default scenes and methods and checks the arguments.
+constexpr int kMaxRuns = 1000;  ///< seeds per scene and method
+
 BenchArgs validated(BenchArgs a) {
   if (a.suite != "paper") throw InvalidArgument("pose bench: --suite '" + a.suite + "' is unknown (paper)");
-  if (a.runs < 1) throw InvalidArgument("pose bench: --runs must be >= 1");
+  // Every run is planned up front (a job, a folder looked up): 10^8 seeds took gigabytes
+  // before the first ran. The paper's suite has six.
+  if (a.runs < 1 || a.runs > kMaxRuns) {
+    throw InvalidArgument("pose bench: --runs " + std::to_string(a.runs) + " must lie in [1, " +
+                          std::to_string(kMaxRuns) + "]");
+  }
   if (a.jobs < 1) throw InvalidArgument("pose bench: --jobs must be >= 1");
   if (a.scenes.empty()) a.scenes = {"warehouse", "factory_a", "factory_b"};
   if (a.methods.empty()) a.methods = methods::methodNames();

@@ -242,8 +242,9 @@ TEST(SuiteEndToEnd, TinySuiteTablesMatchTheRunFiles) {
   EXPECT_EQ(withoutCompute(again / "metrics.json"), withoutCompute(out / "runs" / "hall" / "pose-wo-vp" / "seed_2" / "metrics.json"));
 }
 
-// Options under which a mission would not end are refused up front, naming the field: by
-// `pose bench` before any run starts, by `pose sim` before the ground truth.
+// Options under which a mission would not end, or a suite not start (10^8 seeds planned up
+// front), are refused up front, naming the field: by `pose bench` before any run starts, by
+// `pose sim` before the ground truth.
 TEST(SuiteEndToEnd, AMissionThatWouldNotEndIsRefusedBeforeAnyRun) {
   const fs::path d = tmpDir("suite_refused");
   const std::string bench = std::string(POSE_BINARY) + " bench --scenes factory_a --methods sedem --runs 1 " +
@@ -253,6 +254,11 @@ TEST(SuiteEndToEnd, AMissionThatWouldNotEndIsRefusedBeforeAnyRun) {
   EXPECT_NE(readFile(d / "bench.log").find("pose bench: MissionOptions: time_limit_s"), std::string::npos)
       << readFile(d / "bench.log");
   EXPECT_FALSE(fs::exists(d / "suite" / "runs"));
+  const std::string many = std::string(POSE_BINARY) + " bench --scenes factory_a --methods sedem --runs 100000000 " +
+                           "--out " + (d / "many").string() + " > " + (d / "many.log").string() + " 2>&1";
+  EXPECT_NE(std::system(many.c_str()), 0);
+  EXPECT_NE(readFile(d / "many.log").find("--runs 100000000 must lie in [1, 1000]"), std::string::npos)
+      << readFile(d / "many.log");
   const std::string sim = std::string(POSE_BINARY) + " sim --scene factory_a --method sedem --scan-rate 1e9 --out " +
                           (d / "sim").string() + " > " + (d / "sim.log").string() + " 2>&1";
   EXPECT_NE(std::system(sim.c_str()), 0);
