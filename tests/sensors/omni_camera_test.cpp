@@ -99,6 +99,10 @@ TEST(OmniCamera, InstanceImageLabelsAKnownObject) {
 
 TEST(OmniCamera, BadIntrinsicsAreRefused) {
   EXPECT_THROW(Panorama(1, 10), InvalidArgument);
+  EXPECT_THROW(Panorama(16385, 10), InvalidArgument);
+  EXPECT_THROW(Panorama(16384, 16384), InvalidArgument);  // 2^28 px: past kMaxImagePixels
+  EXPECT_NO_THROW(Panorama(16384, 8192));
+  EXPECT_THROW(MeiCamera(MeiIntrinsics{.width = 100000, .height = 100000}), InvalidArgument);
   MeiIntrinsics k;
   k.fx = 0;
   EXPECT_THROW(MeiCamera{k}, InvalidArgument);

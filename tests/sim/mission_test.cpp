@@ -238,6 +238,11 @@ TEST(Mission, OptionsThatWouldNotEndOrMeanNothingAreRefusedNamingTheField) {
   EXPECT_NE(verdict([](MissionOptions& o) { o.start_jitter_m = -1; }).find("start_jitter_m"), npos);
   EXPECT_NE(verdict([](MissionOptions& o) { o.camera_period_s = -3; }).find("camera_period_s"), npos);
   EXPECT_NE(verdict([](MissionOptions& o) { o.lidar.channels = 100000000; }).find("channels"), npos);
+  // A 100000 x 100000 panorama asked OpenCV for 30 GB at the first frame.
+  EXPECT_NE(verdict([](MissionOptions& o) { o.panorama_width = o.panorama_height = 100000; })
+                .find("MissionOptions panorama: width = 100000 (must lie in [2, 16384])"),
+            npos);
+  EXPECT_EQ(verdict([](MissionOptions& o) { o.panorama_width = o.panorama_height = 0; }), "no error");
   // runMission checks the same before its first scan.
   const SimWorld world = oneTargetWorld();
   const SpotParams spot;

@@ -166,9 +166,15 @@ CameraFrame renderPackets(const raycast::MeshScene& scene, const Isometry3d& T_W
 
 }  // namespace
 
+void checkImageSize(int width, int height, const char* what) {
+  requireArgument(width >= 2 && width <= kMaxImageSide, what, "width", width, "must lie in [2, 16384]");
+  requireArgument(height >= 2 && height <= kMaxImageSide, what, "height", height, "must lie in [2, 16384]");
+  requireArgument(int64_t{width} * height <= kMaxImagePixels, what, "width x height",
+                  static_cast<double>(int64_t{width} * height), "must be at most 2^27 pixels");
+}
+
 Panorama::Panorama(int width, int height) : width_(width), height_(height) {
-  requireArgument(width >= 2, "Panorama", "width", width, "must be >= 2");
-  requireArgument(height >= 2, "Panorama", "height", height, "must be >= 2");
+  checkImageSize(width, height, "Panorama");
 }
 
 Vector3d Panorama::unproject(double u, double v) const {
@@ -221,7 +227,7 @@ CameraFrame Panorama::render(const raycast::MeshScene& scene, const Isometry3d& 
 MeiCamera::MeiCamera(const MeiIntrinsics& k) : k_(k) {
   requireArgument(k.xi >= 0.0, "MeiIntrinsics", "xi", k.xi, "must be >= 0");
   requireArgument(k.fx > 0 && k.fy > 0, "MeiIntrinsics", "fx", k.fx, "focal lengths must be > 0");
-  requireArgument(k.width >= 2 && k.height >= 2, "MeiIntrinsics", "width", k.width, "image must be >= 2 px");
+  checkImageSize(k.width, k.height, "MeiIntrinsics");
   requireArgument(k.max_angle_rad > 0 && k.max_angle_rad <= kPi, "MeiIntrinsics", "max_angle_rad", k.max_angle_rad,
                   "must lie in (0, pi]");
 }

@@ -10,6 +10,7 @@
 #include "pose/core/error.hpp"
 #include "pose/core/random.hpp"
 #include "pose/mapping/frame_mapper.hpp"
+#include "pose/sensors/omni_camera.hpp"
 
 namespace pose::sim {
 namespace {
@@ -107,6 +108,12 @@ void MissionOptions::validate() const {
   requireArgument(start_jitter_m >= 0 && std::isfinite(start_jitter_m), "MissionOptions", "start_jitter_m",
                   start_jitter_m, "must be finite and >= 0");
   lidar.validate();
+  // 0 x 0 (either side <= 0) is no camera; otherwise the panorama must be one we can render.
+  requireArgument(panorama_width >= 0 && panorama_height >= 0, "MissionOptions", "panorama_width",
+                  std::min(panorama_width, panorama_height), "panorama sides must be >= 0 (0 x 0: no camera)");
+  if (panorama_width > 0 && panorama_height > 0) {
+    sensors::checkImageSize(panorama_width, panorama_height, "MissionOptions panorama");
+  }
 }
 
 robot::BodyState startState(const SimWorld& world, const SpotParams& spot, const MissionOptions& o) {

@@ -26,6 +26,15 @@ struct CameraFrame {
   Isometry3d T_W_C = Isometry3d::Identity();  ///< camera pose when rendered
 };
 
+/// Largest image a camera model renders: 16384 px a side and 2^27 px in all (8192 x 16384),
+/// ~1.5 GB with its three channels. A frame is allocated whole, so larger asks would take
+/// the machine's memory rather than fail.
+inline constexpr int kMaxImageSide = 16384;
+inline constexpr int64_t kMaxImagePixels = int64_t{1} << 27;
+/// Throws InvalidArgument naming `what` unless 2 <= width, height <= kMaxImageSide and
+/// width x height <= kMaxImagePixels.
+void checkImageSize(int width, int height, const char* what);
+
 /// The images render() produces, as a bit mask.
 enum CameraChannel : uint8_t {
   kRgbChannel = 1,       ///< CameraFrame::rgb
@@ -64,7 +73,7 @@ class CameraModel {
 /// row v ↔ elevation (up at the top).
 class Panorama : public CameraModel {
  public:
-  Panorama(int width, int height);  ///< throws InvalidArgument unless both >= 2
+  Panorama(int width, int height);  ///< throws InvalidArgument outside checkImageSize
   int imageWidth() const override { return width_; }
   int imageHeight() const override { return height_; }
   std::optional<Eigen::Vector2d> imagePoint(const Vector3d& p_C) const override {
