@@ -263,7 +263,7 @@ TEST(SuiteEndToEnd, AMissionThatWouldNotEndIsRefusedBeforeAnyRun) {
                           (d / "sim").string() + " > " + (d / "sim.log").string() + " 2>&1";
   EXPECT_NE(std::system(sim.c_str()), 0);
   const std::string log = readFile(d / "sim.log");
-  EXPECT_NE(log.find("MissionOptions: scan_rate_hz = 1e+09 (must lie in (0, 100])"), std::string::npos) << log;
+  EXPECT_NE(log.find("parameter 'lidar.scan_rate_hz' (command line) = 1e+09 must lie in [0.01, 100]"), std::string::npos) << log;
   EXPECT_EQ(log.find("ground truth:"), std::string::npos) << log;
 }
 

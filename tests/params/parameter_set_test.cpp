@@ -107,7 +107,35 @@ TEST(ParameterSet, AFileOverridesFromDiskAndBadValuesAreRefusedByTheBuilder) {
   EXPECT_THROW(set.overrideFromFile(dir / "missing.yaml"), IoError);
   set.overrideFrom("map: {ray_range_m: -1}", "neg.yaml");
   const std::string e = errorOf([&] { (void)methods::buildProfile(set); });
-  EXPECT_NE(e.find("'map.ray_range_m' (neg.yaml:1) must be > 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("'map.ray_range_m' (neg.yaml:1) = -1 must lie in [0.5, 100]"), std::string::npos) << e;
+}
+
+// Each of these once passed every check and then took the machine's memory (bad_alloc under
+// a 6 GB ulimit, the OOM killer without) — from a --params file or from a client's
+// OpenSession.parameters_yaml alike. Each is refused now, naming the key, where it was set
+// and its domain; the shipped profiles lie inside every domain.
+TEST(ParameterSet, ValuesThatWouldTakeUnboundedMemoryAreRefusedNamingTheDomain) {
+  for (const std::string& name : params::ParameterSet::builtinNames()) {
+    EXPECT_NO_THROW((void)methods::buildProfile(params::ParameterSet::builtin(name))) << name;
+  }
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"posture:\n  lattice_columns: 1000000000\n", "'posture.lattice_columns' (bomb.yaml:2) = 1e+09 must lie in [8, 8192]"},
+      {"semantic:\n  sectors: 1000000000\n", "'semantic.sectors' (bomb.yaml:2) = 1e+09 must lie in [1, 64]"},
+      {"ground_truth:\n  oracle_spacing_m: 0.000001\n", "'ground_truth.oracle_spacing_m' (bomb.yaml:2) = 1e-06 must lie in [0.05, 10]"},
+      {"ground_truth:\n  flood_cell_m: 0.000001\n", "'ground_truth.flood_cell_m'"},
+      {"ground_truth:\n  sweep_spacing_m: 0.000001\n", "'ground_truth.sweep_spacing_m'"},
+      {"map:\n  resolution_m: 0.001\n", "'map.resolution_m' (bomb.yaml:2) = 0.001 must lie in [0.05, 2]"},
+      {"mission:\n  sample_period_s: 0.000000001\n", "'mission.sample_period_s'"},
+      {"camera:\n  panorama_width_px: 100000\n", "'camera.panorama_width_px'"},
+      {"semantic:\n  standoffs_m: []\n", "'semantic.standoffs_m' (bomb.yaml:2) has 0 values (from 1 to 16)"},
+      {"posture:\n  pitches_deg: [-30, 120]\n", "'posture.pitches_deg' (bomb.yaml:2) = 120 must lie in [-89, 89]"},
+  };
+  for (const auto& [yaml, message] : cases) {
+    params::ParameterSet set = params::ParameterSet::builtin("sim");
+    set.overrideFrom(yaml, "bomb.yaml");
+    const std::string e = errorOf([&] { (void)methods::buildProfile(set); });
+    EXPECT_NE(e.find(message), std::string::npos) << yaml << " -> " << e;
+  }
 }
 
 TEST(ParameterSet, TheSimProfileIsTheModulesOwnDefaults) {

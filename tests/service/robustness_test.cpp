@@ -143,6 +143,19 @@ TEST(Regression, OpenSessionBoundsAreLimitedAndSessionsCapped) {
   EXPECT_EQ(c.open(openRequest("fourth")).robot_name(), "fourth");
 }
 
+// A client's parameters_yaml with a value past its domain (here a posture lattice of 10^9
+// columns: `pose sim` with it ran out of a 6 GB allowance building the planner the server
+// builds too) is INVALID_ARGUMENT naming the key; the server goes on serving.
+TEST(Regression, OpenSessionParametersPastTheirDomainAreRefused) {
+  TestServer ts;
+  RobotClient c(ts.clientOptions());
+  v1::OpenSessionRequest r = openRequest("bomb");
+  r.set_parameters_yaml("posture:\n  lattice_columns: 1000000000\n");
+  expectRpcError([&] { c.open(r); }, grpc::StatusCode::INVALID_ARGUMENT,
+                 "parameter 'posture.lattice_columns' (parameters_yaml:2) = 1e+09 must lie in [8, 8192]");
+  EXPECT_EQ(c.open(openRequest("fine")).robot_name(), "fine");
+}
+
 TEST(Regression, AbandonedTspSearchesStopAndTheServerStaysResponsive) {
   LoggedServer ls({}, "tsp");
   RobotClient c(ls.clientOptions());

@@ -226,6 +226,54 @@ std::vector<double> ParameterReader::radians(const std::string& key) {
   return v;
 }
 double ParameterReader::radian(const std::string& key) { return number(key) * kDegToRad; }
+
+namespace {
+
+std::string bound(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+void requireIn(const ParameterSet& set, const std::string& key, double v, double lo, double hi) {
+  if (v >= lo && v <= hi) return;  // false for NaN
+  throw InvalidArgument("parameter '" + key + "' (" + set.origin(key) + ") = " + bound(v) + " must lie in [" +
+                        bound(lo) + ", " + bound(hi) + "]");
+}
+
+}  // namespace
+
+double ParameterReader::number(const std::string& key, double lo, double hi) {
+  const double v = number(key);
+  requireIn(set_, key, v, lo, hi);
+  return v;
+}
+
+int ParameterReader::integer(const std::string& key, int lo, int hi) {
+  const int v = integer(key);
+  requireIn(set_, key, v, lo, hi);
+  return v;
+}
+
+std::vector<double> ParameterReader::numbers(const std::string& key, double lo, double hi, size_t max_count) {
+  std::vector<double> v = numbers(key);
+  if (v.empty() || v.size() > max_count) {
+    throw InvalidArgument("parameter '" + key + "' (" + set_.origin(key) + ") has " + std::to_string(v.size()) +
+                          " values (from 1 to " + std::to_string(max_count) + ")");
+  }
+  for (const double x : v) requireIn(set_, key, x, lo, hi);
+  return v;
+}
+
+std::vector<double> ParameterReader::radians(const std::string& key, double lo_deg, double hi_deg, size_t max_count) {
+  std::vector<double> v = numbers(key, lo_deg, hi_deg, max_count);
+  for (double& x : v) x *= kDegToRad;
+  return v;
+}
+
+double ParameterReader::radian(const std::string& key, double lo_deg, double hi_deg) {
+  return number(key, lo_deg, hi_deg) * kDegToRad;
+}
 const std::string& ParameterReader::text(const std::string& key) {
   read_.insert(key);
   return set_.text(key);

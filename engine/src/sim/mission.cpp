@@ -99,8 +99,8 @@ double areaUnderCoverage(const std::vector<TimeSample>& series, double t_end_s) 
 void MissionOptions::validate() const {
   requireArgument(scan_rate_hz > 0 && scan_rate_hz <= kMaxScanRateHz, "MissionOptions", "scan_rate_hz",
                   scan_rate_hz, "must lie in (0, 100]");
-  requireArgument(sample_period_s > 0 && std::isfinite(sample_period_s), "MissionOptions", "sample_period_s",
-                  sample_period_s, "must be finite and > 0");
+  requireArgument(sample_period_s >= kMinSamplePeriodS && std::isfinite(sample_period_s), "MissionOptions",
+                  "sample_period_s", sample_period_s, "must be finite and >= 0.01");
   requireArgument(time_limit_s > 0 && time_limit_s <= kMaxTimeLimitS, "MissionOptions", "time_limit_s",
                   time_limit_s, "must lie in (0, 86400]");
   requireArgument(camera_period_s >= 0 && std::isfinite(camera_period_s), "MissionOptions", "camera_period_s",

@@ -81,6 +81,17 @@ class ParameterReader {
   std::vector<double> radians(const std::string& key);
   /// number(key) converted from degrees to radians (key * kDegToRad).
   double radian(const std::string& key);
+
+  /// The same reads with the key's domain (bounds inclusive, in the file's units: degrees
+  /// for the radian reads): a value outside, a NaN, or a list with no value or more than
+  /// `max_count` is refused with InvalidArgument "parameter 'KEY' (ORIGIN) = V must lie in
+  /// [lo, hi]". Every value a profile feeds into a size, a count or a step has a domain,
+  /// so no file or OpenSession.parameters_yaml can ask for unbounded memory or time.
+  double number(const std::string& key, double lo, double hi);
+  int integer(const std::string& key, int lo, int hi);
+  std::vector<double> numbers(const std::string& key, double lo, double hi, size_t max_count);
+  std::vector<double> radians(const std::string& key, double lo_deg, double hi_deg, size_t max_count);
+  double radian(const std::string& key, double lo_deg, double hi_deg);
   const std::string& text(const std::string& key);
   /// Keys of the set this reader never read.
   std::vector<std::string> unread() const;

@@ -75,10 +75,12 @@ struct MissionOptions {
   bool run_to_completion = true;
 
   /// Throws InvalidArgument naming the first bad field. Bounded so that a mission's length
-  /// is: at most kMaxScanRateHz scans per simulated second, at most kMaxTimeLimitS of them.
+  /// is: at most kMaxScanRateHz scans per simulated second, at most kMaxTimeLimitS of them,
+  /// and its time series at most one sample per kMinSamplePeriodS.
   void validate() const;
   static constexpr double kMaxScanRateHz = 100.0;   ///< 5× the fastest spinning LiDARs (20 Hz)
   static constexpr double kMaxTimeLimitS = 86400.0; ///< a day; the paper's missions are ≤ 20 min
+  static constexpr double kMinSamplePeriodS = 0.01;  ///< the time series: at most 100 samples a second
 };
 
 struct TimeSample {
