@@ -9,6 +9,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "pose/core/error.hpp"
 #include "pose/core/rotation.hpp"
 #include "pose/map/occupancy_map.hpp"
 #include "pose/methods/profile.hpp"
@@ -303,6 +304,19 @@ TEST(GroundTruth, FacesInsideASealedOpenShellDoNotCount) {
         << "voxel inside the crate at " << c.transpose();
   }
   EXPECT_GT(crate.size(), 1000u);
+}
+
+TEST(GroundTruth, AFloodGridPastItsCellBoundIsRefusedBeforeItIsAllocated) {
+  // The largest scene a file may describe, in the finest cells the profile allows: 6.4e12
+  // cells (800 GB of bit grids) asked for at once before this check.
+  const SimWorld big = buildWorld(parseScene(
+      "name: big\nsize: [1000, 1000]\nheight: 100\nstarts: [{x: 1, y: 1}]\nobjects: []\n", "big.yaml", "."));
+  try {
+    SceneSolids solids(big, {}, SceneSolidsOptions{.cell_m = 0.025});
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("coarsen ground_truth.flood_cell_m"), std::string::npos) << e.what();
+  }
 }
 
 TEST(GroundTruth, TheBoundIsOneForALoneBoxInAnOpenHall) {

@@ -204,6 +204,15 @@ TEST(SceneFiles, BadScenesNameTheFileAndTheObject) {
   EXPECT_THROW(loadBuiltinScene("atlantis"), InvalidArgument);
 }
 
+// 100 km a side, or 100 km high, passed the loader and then took the machine's memory in
+// the ground truth (bad_alloc under a 6 GB ulimit).
+TEST(SceneFiles, AScenePastABuildingsSizeIsRefused) {
+  const std::string wide = "name: w\nsize: [100000, 10]\nheight: 4\nstarts: [{x: 1, y: 1}]\n";
+  EXPECT_NE(message(wide).find("'size' must be at most 1000 m a side"), std::string::npos) << message(wide);
+  const std::string tall = "name: t\nsize: [20, 20]\nheight: 100000\nstarts: [{x: 1, y: 1}]\n";
+  EXPECT_NE(message(tall).find("'height' must be at most 100 m"), std::string::npos) << message(tall);
+}
+
 TEST(SceneFiles, AValueOfTheWrongKindIsAFormatErrorWithItsLine) {
   // Fuzz finding (scene_yaml harness): a map where a name is read, or a list where a flag
   // is, escaped as yaml-cpp's own exception instead of a FormatError.

@@ -260,6 +260,17 @@ SceneSpec parseSceneRoot(const YAML::Node& root, const std::string& source, cons
   if (!size.IsSequence() || size.size() != 2) ctx.fail("'size' must be [sx, sy] in metres", size);
   scene.size_m = Eigen::Vector2d(positive(size[0], "size", ctx), positive(size[1], "size", ctx));
   scene.height_m = positive(root["height"], "height", ctx);
+  // A building, not a planet: the maps and grids over the scene scale with its volume.
+  if (scene.size_m.maxCoeff() > kMaxSceneSideM) {
+    ctx.fail("'size' must be at most " + std::to_string(static_cast<int>(kMaxSceneSideM)) + " m a side (got " +
+                 std::to_string(scene.size_m.maxCoeff()) + ")",
+             size);
+  }
+  if (scene.height_m > kMaxSceneHeightM) {
+    ctx.fail("'height' must be at most " + std::to_string(static_cast<int>(kMaxSceneHeightM)) + " m (got " +
+                 std::to_string(scene.height_m) + ")",
+             root["height"]);
+  }
   if (root["wall_thickness"]) scene.wall_thickness_m = positive(root["wall_thickness"], "wall_thickness", ctx);
 
   if (!root["starts"] || !root["starts"].IsSequence() || root["starts"].size() == 0) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "pose/core/error.hpp"
 #include "pose/core/rotation.hpp"
@@ -161,7 +162,16 @@ SceneSolids::SceneSolids(const SimWorld& world, const std::vector<Vector3d>& see
   Grid& g = *grid_;
   g.cell = options.cell_m;
   const Vector3d extent(spec.size_m.x(), spec.size_m.y(), spec.height_m);
-  for (int a = 0; a < 3; ++a) g.dims[a] = std::max(1, static_cast<int>(std::ceil(extent[a] / g.cell)));
+  // Sized before anything is allocated (or cast to int): two bit grids over the volume.
+  const Vector3d cells = (extent / g.cell).array().ceil().max(1.0).matrix();
+  if (!(cells.prod() <= static_cast<double>(kMaxFloodCells))) {
+    std::ostringstream why;
+    why << "ground truth: the exterior flood fill needs " << cells.prod() << " cells of " << g.cell << " m over the "
+        << extent.x() << " x " << extent.y() << " x " << extent.z() << " m scene (at most 2^33: 2 GiB of bit grids); "
+        << "coarsen ground_truth.flood_cell_m or split the scene";
+    throw InvalidArgument(why.str());
+  }
+  for (int a = 0; a < 3; ++a) g.dims[a] = static_cast<int>(cells[a]);
   const size_t n = static_cast<size_t>(g.dims.x()) * static_cast<size_t>(g.dims.y()) * static_cast<size_t>(g.dims.z());
   g.blocked.assign((n + 63) / 64, 0);
   g.exterior.assign((n + 63) / 64, 0);

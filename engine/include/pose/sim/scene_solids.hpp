@@ -68,6 +68,10 @@ struct SceneSolidsOptions {
   double cell_m = 0.05;  ///< flood-fill cell (half the map resolution by default)
 };
 
+/// Most cells the flood fill's grid may have (two bit grids: 2 GiB); a larger scene or a
+/// finer cell is refused with InvalidArgument before anything is allocated.
+inline constexpr uint64_t kMaxFloodCells = uint64_t{1} << 33;
+
 /// Where a point lies with respect to the exterior free space.
 enum class Exterior : uint8_t {
   kExterior,    ///< a grid cell next to it, reached without crossing geometry, is exterior

@@ -50,6 +50,11 @@ struct ObjectSpec {
   double topHeight() const;
 };
 
+/// Largest scene a file may describe (the paper's largest building is 39 x 57 x 8 m; the
+/// planning server's default session bounds are 500 x 500 x 100 m).
+inline constexpr double kMaxSceneSideM = 1000.0;
+inline constexpr double kMaxSceneHeightM = 100.0;
+
 struct SceneSpec {
   std::string name;
   std::string source;        ///< file it was loaded from (for messages)
