@@ -85,20 +85,26 @@ TEST(Tsplib, BadFilesNameTheSourceAndLine) {
 }
 
 TEST(Tsplib, ADimensionTheDataCannotHoldFailsAtTheDataNotInAnAllocation) {
-  // Fuzz finding (tsplib harness): a 140-byte file declaring DIMENSION 77777773 with a full
-  // matrix sized its weights by the declaration (n^2 = 6e15 doubles): std::bad_alloc. Memory
-  // now follows the text read, so it is a FormatError at the first missing number.
+  // Fuzz findings (tsplib harness): a 140-byte file declaring DIMENSION 77777773 with a full
+  // matrix sized its weights by the declaration (n^2 = 6e15 doubles): std::bad_alloc; and
+  // DISPLAY_DATA_SECTION counted its 3 · DIMENSION numbers in an int, which overflowed for
+  // DIMENSION 777770773. Memory follows the text read; and a DIMENSION past what the dense
+  // cost matrix takes is refused where it is declared.
   const std::string full =
-      "NAME: f\nTYPE: ATSP\nDIMENSION: 77777773\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: FULL_MATRIX\n"
-      "EDGE_WEIGHT_SECTION\n0 1 2\n3 0 4\n5 6\n0\nEOF\n";
-  expectFormatError(full, "big.atsp", "big.atsp:11: edge weight 'EOF' is not a number");
-  // Fuzz finding (libFuzzer + UBSan, tsplib harness): DISPLAY_DATA_SECTION counted its
-  // 3 · DIMENSION numbers in an int, which overflowed for DIMENSION 777770773.
-  const std::string display = "NAME: f\nTYPE: ATSP\nDIMENSION: 777770773\nDISPLAY_DATA_SECTION\n5 6\n0\nEF\n";
-  expectFormatError(display, "display.atsp", "display.atsp:7: display data 'EF' is not a number");
-  const std::string coords = "NAME: c\nTYPE: TSP\nDIMENSION: 2000000000\nEDGE_WEIGHT_TYPE: EUC_2D\n"
-                             "NODE_COORD_SECTION\n1 0 0\n2 1 1\n";
-  expectFormatError(coords, "big.tsp", "big.tsp:7: file ends while reading node id");
+      "NAME: f\nTYPE: ATSP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: FULL_MATRIX\n"
+      "EDGE_WEIGHT_SECTION\n0 1 2\n3 0 4\n5 6\nEOF\n";
+  expectFormatError(full, "short.atsp", "short.atsp:10: edge weight 'EOF' is not a number");
+  for (const char* n : {"77777773", "777770773", "2000000000", "10001"}) {
+    const std::string big = std::string("NAME: f\nTYPE: ATSP\nDIMENSION: ") + n +
+                            "\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: FULL_MATRIX\nEDGE_WEIGHT_SECTION\n0 1\n";
+    expectFormatError(big, "big.atsp",
+                      std::string("big.atsp:3: DIMENSION ") + n + " is past the 10000 nodes the solver takes");
+  }
+  // A real 100 000-node coordinate file: 80 GB of dense costs, std::bad_alloc before.
+  std::string coords = "NAME: c\nTYPE: TSP\nDIMENSION: 100000\nEDGE_WEIGHT_TYPE: EUC_2D\nNODE_COORD_SECTION\n";
+  for (int k = 1; k <= 100000; ++k) coords += std::to_string(k) + " " + std::to_string(k % 1000) + " 0\n";
+  expectFormatError(coords + "EOF\n", "big.tsp", "big.tsp:3: DIMENSION 100000 is past the 10000 nodes");
+  EXPECT_THROW(CostMatrix::fromFunction(kMaxCostMatrixNodes + 1, [](int, int) { return 1.0; }), InvalidArgument);
 }
 
 }  // namespace

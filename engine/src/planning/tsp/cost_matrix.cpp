@@ -6,9 +6,21 @@
 #include "pose/core/error.hpp"
 
 namespace pose::planning {
+namespace {
+
+void requireSize(size_t n) {
+  if (n > static_cast<size_t>(kMaxCostMatrixNodes)) {
+    throw InvalidArgument("CostMatrix: " + std::to_string(n) + " nodes (at most " +
+                          std::to_string(kMaxCostMatrixNodes) + ": the matrix is dense, " + std::to_string(n) +
+                          " nodes would need " + std::to_string(n * n * sizeof(double) >> 20) + " MiB)");
+  }
+}
+
+}  // namespace
 
 CostMatrix::CostMatrix(int n, std::vector<double> row_major) : n_(n), data_(std::move(row_major)) {
   if (n < 0) throw InvalidArgument("CostMatrix: size " + std::to_string(n) + " is negative");
+  requireSize(static_cast<size_t>(n));
   const size_t expected = static_cast<size_t>(n) * static_cast<size_t>(n);
   if (data_.size() != expected) {
     throw InvalidArgument("CostMatrix: " + std::to_string(data_.size()) +
@@ -33,6 +45,7 @@ namespace {
 template <typename T>
 CostMatrix fromRowsImpl(const std::vector<std::vector<T>>& rows) {
   const size_t n = rows.size();
+  requireSize(n);
   std::vector<double> data;
   data.reserve(n * n);
   for (size_t i = 0; i < n; ++i) {
@@ -56,6 +69,7 @@ CostMatrix CostMatrix::fromRows(const std::vector<std::vector<int64_t>>& rows) {
 
 CostMatrix CostMatrix::fromFunction(int n, const std::function<double(int, int)>& cost) {
   if (n < 0) throw InvalidArgument("CostMatrix: size " + std::to_string(n) + " is negative");
+  requireSize(static_cast<size_t>(n));
   std::vector<double> data(static_cast<size_t>(n) * static_cast<size_t>(n), 0.0);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)

@@ -43,7 +43,13 @@ class Parser {
       if (key == "NAME") inst.name = value;
       else if (key == "TYPE") inst.type = value;
       else if (key == "COMMENT") continue;
-      else if (key == "DIMENSION") inst.dimension = parseInt(value, "DIMENSION");
+      else if (key == "DIMENSION") {
+        inst.dimension = parseInt(value, "DIMENSION");
+        if (inst.dimension > kMaxCostMatrixNodes) {  // the dense matrix, not the text, would not fit
+          fail("DIMENSION " + value + " is past the " + std::to_string(kMaxCostMatrixNodes) +
+               " nodes the solver takes (its cost matrix is dense)");
+        }
+      }
       else if (key == "EDGE_WEIGHT_TYPE") inst.edge_weight_type = value;
       else if (key == "EDGE_WEIGHT_FORMAT") format = value;
       else if (key == "NODE_COORD_TYPE" || key == "DISPLAY_DATA_TYPE" || key == "CAPACITY") continue;

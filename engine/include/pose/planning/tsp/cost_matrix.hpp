@@ -8,6 +8,11 @@
 
 namespace pose::planning {
 
+/// Most nodes a cost matrix may have: it is dense (n² doubles: 800 MB at this size), and the
+/// solver's symmetric form of an asymmetric problem has twice the nodes. A larger n is
+/// refused with InvalidArgument before anything is allocated.
+inline constexpr int kMaxCostMatrixNodes = 10000;
+
 class CostMatrix {
  public:
   CostMatrix() = default;
