@@ -17,7 +17,7 @@ function(pose_add_module name)
 endfunction()
 
 pose_add_module(core
-  SOURCES src/core/error.cpp
+  SOURCES src/core/error.cpp src/core/file_io.cpp
   PUBLIC_DEPS Eigen3::Eigen)
 
 # The robot's vocabulary: body state, commands, detector masks, the command-source seam.

@@ -8,6 +8,9 @@ function(pose_add_test name)
                        PROPERTIES ENVIRONMENT "POSE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
 endfunction()
 
+pose_add_test(pose_core_test
+  SOURCES core/file_io_test.cpp
+  DEPS pose::core pose::map pose::planning pose::sim)
 pose_add_test(pose_map_test
   SOURCES map/occupancy_map_test.cpp map/map_snapshot_test.cpp map/block_summary_test.cpp
   DEPS pose::map)

@@ -16,6 +16,7 @@
 #include "cli/commands.hpp"
 #include "pose/client/sim_robot.hpp"
 #include "pose/core/error.hpp"
+#include "pose/core/file_io.hpp"
 #include "pose/map/map_export.hpp"
 #include "pose/methods/methods.hpp"
 #include "pose/params/parameter_set.hpp"
@@ -65,11 +66,7 @@ int runReplay(const SimArgs& a) {
 methods::Profile missionProfile(const SimArgs& a, const sim::SceneSpec& spec, std::string* parameters_yaml) {
   params::ParameterSet set = params::ParameterSet::builtin(spec.profile);
   if (!a.params_file.empty()) {
-    std::ifstream in(a.params_file);
-    if (!in) throw IoError("pose sim: cannot read --params '" + a.params_file + "'");
-    std::ostringstream text;
-    text << in.rdbuf();
-    *parameters_yaml = text.str();
+    *parameters_yaml = readWholeFile(a.params_file, "pose sim: --params file", kMaxTextFileBytes);
     set.overrideFrom(*parameters_yaml, a.params_file);
   }
   const std::pair<const std::optional<double>*, const char*> numbers[] = {

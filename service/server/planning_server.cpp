@@ -13,17 +13,14 @@
 #include <grpcpp/health_check_service_interface.h>
 
 #include "pose/core/error.hpp"
+#include "pose/core/file_io.hpp"
 #include "server/services.hpp"
 
 namespace pose::service {
 namespace {
 
 std::string readFile(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(std::string("cannot read the TLS ") + what + " '" + path + "'");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return readWholeFile(path, std::string("the TLS ") + what, kMaxTextFileBytes);
 }
 
 /// The TLS files hold what their names say (gRPC only reports "cannot listen" otherwise).

@@ -10,6 +10,7 @@
 #include <regex>
 
 #include "pose/core/error.hpp"
+#include "pose/core/file_io.hpp"
 #include "pose/map/map_snapshot.hpp"
 #include "pose/semantic/object_snapshot.hpp"
 
@@ -26,9 +27,7 @@ std::string generationName(const char* stem, uint64_t frames, const char* ext) {
 }
 
 std::string readWhole(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError("cannot read '" + path.string() + "'");
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return readWholeFile(path, "saved robot state", kMaxBinaryFileBytes);
 }
 
 void syncFolder(const fs::path& dir) {

@@ -12,6 +12,7 @@
 
 #include "pose/core/byte_io.hpp"
 #include "pose/core/error.hpp"
+#include "pose/core/file_io.hpp"
 
 namespace pose::map {
 namespace {
@@ -64,11 +65,7 @@ void saveSnapshot(const OccupancyMap& map, const std::filesystem::path& path) {
 }
 
 OccupancyMap loadSnapshot(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError("cannot open map snapshot '" + file + "' for reading");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return decodeSnapshot(bytes, file);
+  return decodeSnapshot(readWholeFile(path, "map snapshot", kMaxBinaryFileBytes), path.string());
 }
 
 OccupancyMap decodeSnapshot(std::string_view bytes, const std::string& file) {

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "pose/core/error.hpp"
+#include "pose/core/file_io.hpp"
 #include "pose/core/types.hpp"
 
 namespace pose::params {
@@ -155,11 +156,7 @@ void ParameterSet::overrideFrom(const std::string& yaml_text, const std::string&
 }
 
 void ParameterSet::overrideFromFile(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw IoError("cannot read parameter file '" + file.string() + "'");
-  std::ostringstream text;
-  text << in.rdbuf();
-  overrideFrom(text.str(), file.string());
+  overrideFrom(readWholeFile(file, "parameter file", kMaxTextFileBytes), file.string());
 }
 
 void ParameterSet::setNumber(const std::string& key, double value, const std::string& source) {

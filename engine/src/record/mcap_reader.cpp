@@ -7,6 +7,7 @@
 
 #include "mcap_format.hpp"
 #include "pose/core/error.hpp"
+#include "pose/core/file_io.hpp"
 
 namespace pose::record {
 
@@ -363,11 +364,7 @@ std::vector<const McapMessage*> McapContents::messagesOn(const std::string& topi
 McapContents parseMcap(std::string_view bytes, const std::string& what) { return Parser(bytes, what).run(); }
 
 McapContents readMcap(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError("cannot read MCAP file '" + path.string() + "'");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parseMcap(ss.str(), "MCAP file '" + path.string() + "'");
+  return parseMcap(readWholeFile(path, "MCAP file", kMaxBinaryFileBytes), "MCAP file '" + path.string() + "'");
 }
 
 }  // namespace pose::record

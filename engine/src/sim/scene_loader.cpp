@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "pose/core/error.hpp"
+#include "pose/core/file_io.hpp"
 #include "pose/sim/mesh_import.hpp"
 #include "pose/sim/scene_spec.hpp"
 
@@ -367,11 +368,8 @@ SceneSpec parseScene(const std::string& yaml_text, const std::string& source, co
 }
 
 SceneSpec loadSceneFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError("cannot open scene file '" + path + "'");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parseScene(text.str(), path, std::filesystem::path(path).parent_path().string());
+  return parseScene(readWholeFile(path, "scene file", kMaxTextFileBytes), path,
+                    std::filesystem::path(path).parent_path().string());
 }
 
 std::string builtinScenesDir() {

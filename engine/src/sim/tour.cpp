@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "pose/core/error.hpp"
+#include "pose/core/file_io.hpp"
 #include "pose/core/types.hpp"
 
 namespace pose::sim {
@@ -73,11 +74,7 @@ std::vector<robot::Command> parseTour(const std::string& yaml_text, const std::s
 }
 
 std::vector<robot::Command> loadTourFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError("cannot open tour file '" + path + "'");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parseTour(text.str(), path);
+  return parseTour(readWholeFile(path, "tour file", kMaxTextFileBytes), path);
 }
 
 }  // namespace pose::sim

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <filesystem>
+#include <sstream>
 #include <mutex>
 #include <unordered_map>
 
@@ -11,6 +13,7 @@
 
 #include "pose/core/base64.hpp"
 #include "pose/core/error.hpp"
+#include "pose/core/file_io.hpp"
 
 namespace pose::vlm {
 
@@ -107,8 +110,11 @@ CachedProvider::CachedProvider(std::unique_ptr<Provider> inner, const std::strin
   impl_->inner = std::move(inner);
   impl_->path = path;
   impl_->mode = mode;
-  std::ifstream in(path);
-  if (!in && mode == Mode::kReplay) throw IoError("VLM replay cache '" + path + "' cannot be read");
+  // A replay needs the file; a record appends to it (and reads what is there first).
+  std::istringstream in;
+  if (mode == Mode::kReplay || std::filesystem::exists(path)) {
+    in.str(readWholeFile(path, mode == Mode::kReplay ? "VLM replay cache" : "VLM record cache", kMaxBinaryFileBytes));
+  }
   std::string line;
   for (int no = 1; std::getline(in, line); ++no) {
     if (line.empty()) continue;

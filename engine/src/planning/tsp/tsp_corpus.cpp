@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "pose/core/error.hpp"
+#include "pose/core/file_io.hpp"
 
 namespace pose::planning {
 namespace {
@@ -137,11 +138,7 @@ std::vector<TspProblem> parseTspCorpus(const std::string& text, const std::strin
 }
 
 std::vector<TspProblem> readTspCorpus(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError("cannot open tour corpus '" + path + "'");
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  return parseTspCorpus(buf.str(), path);
+  return parseTspCorpus(readWholeFile(path, "tour corpus", kMaxTextFileBytes), path);
 }
 
 bool dumpTspProblemIfAsked(const CostMatrix& costs, const TourEnds& ends, const TspOptions& options) {

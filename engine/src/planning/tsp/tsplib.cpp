@@ -7,6 +7,7 @@
 #include <unordered_set>
 
 #include "pose/core/error.hpp"
+#include "pose/core/file_io.hpp"
 
 namespace pose::planning {
 namespace {
@@ -217,11 +218,7 @@ TsplibInstance parseTsplib(std::string_view text, const std::string& source) {
 }
 
 TsplibInstance readTsplib(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError("cannot open TSPLIB file '" + path + "'");
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  return parseTsplib(buf.str(), path);
+  return parseTsplib(readWholeFile(path, "TSPLIB file", kMaxTextFileBytes), path);
 }
 
 }  // namespace pose::planning
