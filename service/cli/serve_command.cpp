@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "cli/commands.hpp"
+#include "pose/planning/tsp/cost_matrix.hpp"
 #include "server/planning_server.hpp"
 
 namespace pose::cli {
@@ -140,7 +141,9 @@ CommandRunner addServeCommand(CLI::App& app) {
                   "EvaluatePostureGrid: voxels of a candidate's box within the sensor's reach")
       ->capture_default_str()
       ->check(CLI::Range(uint64_t{1}, uint64_t{1} << 31));
-  cmd->add_option("--max-tsp-nodes", l.max_tsp_nodes, "SolveTsp: nodes")->capture_default_str()->check(CLI::Range(1u, 20000u));
+  cmd->add_option("--max-tsp-nodes", l.max_tsp_nodes, "SolveTsp: nodes (the solver takes at most 10000)")
+      ->capture_default_str()
+      ->check(CLI::Range(1u, static_cast<unsigned>(planning::kMaxCostMatrixNodes)));
   cmd->add_option("--max-tsp-iterations", l.max_tsp_iterations, "SolveTsp: perturbation rounds a request may ask for")
       ->capture_default_str()
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
