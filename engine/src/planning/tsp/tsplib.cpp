@@ -218,7 +218,9 @@ TsplibInstance parseTsplib(std::string_view text, const std::string& source) {
 }
 
 TsplibInstance readTsplib(const std::string& path) {
-  return parseTsplib(readWholeFile(path, "TSPLIB file", kMaxTextFileBytes), path);
+  // Past the text bound: a full 10 000-node EXPLICIT matrix is ~10^8 numbers (~800 MB).
+  constexpr uint64_t kMaxTsplibBytes = uint64_t{2} << 30;
+  return parseTsplib(readWholeFile(path, "TSPLIB file", kMaxTsplibBytes), path);
 }
 
 }  // namespace pose::planning
