@@ -108,6 +108,14 @@ TEST(OpenAiProvider, MalformedBodyIsAFailedCall) {
   EXPECT_NE(r.error.find("not a Chat Completions reply"), std::string::npos) << r.error;
 }
 
+TEST(OpenAiProvider, AReplyPastSixteenMiBIsCutOffAndAFailedCall) {
+  LoopbackServer server([](const httplib::Request&) { return Response{200, std::string(size_t{20} << 20, ' ')}; });
+  OpenAiCompatibleProvider p(optionsFor(server));
+  const Reply r = p.complete(consultRequest());
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("passed 16 MiB"), std::string::npos) << r.error;
+}
+
 TEST(OpenAiProvider, TimeoutIsAFailedCall) {
   LoopbackServer server([](const httplib::Request&) { return Response{200, chatReply("{}"), 2.0}; });
   HttpOptions o = optionsFor(server);

@@ -14,8 +14,22 @@ namespace {
 
 using nlohmann::json;
 
+/// A Chat Completions reply is a few kB; an endpoint that sends more than this (a
+/// misconfigured proxy, a hostile server) is cut off instead of filling memory.
+constexpr size_t kMaxReplyBytes = size_t{16} << 20;
+
+struct ReplyBody {
+  std::string text;
+  bool cut = false;  ///< the endpoint sent more than kMaxReplyBytes
+};
+
 size_t appendBody(char* data, size_t size, size_t n, void* user) {
-  static_cast<std::string*>(user)->append(data, size * n);
+  auto* body = static_cast<ReplyBody*>(user);
+  if (body->text.size() + size * n > kMaxReplyBytes) {
+    body->cut = true;
+    return 0;  // libcurl ends the transfer (CURLE_WRITE_ERROR)
+  }
+  body->text.append(data, size * n);
   return size * n;
 }
 
@@ -71,7 +85,8 @@ Reply OpenAiCompatibleProvider::complete(const Request& request) {
     r.error = "libcurl could not create a handle";
     return finish(r);
   }
-  std::string response;
+  ReplyBody reply_body;
+  const std::string& response = reply_body.text;
   curl_slist* headers = curl_slist_append(nullptr, "Content-Type: application/json");
   if (!options_.api_key.empty()) headers = curl_slist_append(headers, ("Authorization: Bearer " + options_.api_key).c_str());
   std::string url = options_.base_url;
@@ -82,7 +97,7 @@ Reply OpenAiCompatibleProvider::complete(const Request& request) {
   curl_easy_setopt(curl, CURLOPT_POSTFIELDS, body.c_str());
   curl_easy_setopt(curl, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
   curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION, appendBody);
-  curl_easy_setopt(curl, CURLOPT_WRITEDATA, &response);
+  curl_easy_setopt(curl, CURLOPT_WRITEDATA, &reply_body);
   curl_easy_setopt(curl, CURLOPT_CONNECTTIMEOUT_MS, static_cast<long>(options_.connect_timeout_s * 1000));
   curl_easy_setopt(curl, CURLOPT_TIMEOUT_MS, static_cast<long>(options_.read_timeout_s * 1000));
   curl_easy_setopt(curl, CURLOPT_NOSIGNAL, 1L);  // timeouts from worker threads
@@ -91,6 +106,11 @@ Reply OpenAiCompatibleProvider::complete(const Request& request) {
   curl_easy_getinfo(curl, CURLINFO_RESPONSE_CODE, &status);
   curl_slist_free_all(headers);
   curl_easy_cleanup(curl);
+  if (reply_body.cut) {
+    r.error = "the reply from " + url + " passed " + std::to_string(kMaxReplyBytes >> 20) +
+              " MiB (a Chat Completions reply is a few kB): not read further";
+    return finish(r);
+  }
   if (rc != CURLE_OK) {
     r.error = std::string("HTTP request to ") + url + " failed: " + curl_easy_strerror(rc);
     return finish(r);
