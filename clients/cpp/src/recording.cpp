@@ -5,6 +5,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include "pose/core/error.hpp"
+#include "pose/core/file_io.hpp"
 
 namespace pose::client {
 
@@ -28,9 +29,7 @@ void FrameRecorder::write(const v1::SensorFrame& frame) {
 
 ReplayResult replayRecording(RobotClient& client, const std::filesystem::path& dir, const std::string& robot_name) {
   const std::filesystem::path session_json = dir / "session.json", frames_pb = dir / "frames.pb";
-  std::ifstream js(session_json);
-  if (!js) throw IoError("cannot read '" + session_json.string() + "'");
-  const std::string text((std::istreambuf_iterator<char>(js)), std::istreambuf_iterator<char>());
+  const std::string text = readWholeFile(session_json, "the recording's session.json", kMaxTextFileBytes);
   v1::OpenSessionRequest open;
   if (const auto st = google::protobuf::util::JsonStringToMessage(text, &open); !st.ok()) {
     throw FormatError("'" + session_json.string() + "' is not an OpenSessionRequest: " + std::string(st.message()));
