@@ -94,7 +94,7 @@ CommandRunner addServeCommand(CLI::App& app) {
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--frame-wait", a->frame_wait_s, "seconds NextCommand waits for the frames it names")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 3600.0));
+      ->check(CLI::Range(0.0, service::ServerOptions::kMaxFrameWaitS));
   cmd->add_option("--grace", a->grace_s, "seconds running unary calls get to finish at shutdown")
       ->capture_default_str()
       ->check(CLI::Range(0.0, service::PlanningServer::kMaxGraceS));

@@ -59,7 +59,7 @@ void validateOptions(const ServerOptions& o) {
       (port.size() > 5 || std::stoi(port) > 65535)) {
     throw InvalidArgument("--listen '" + o.listen + "': port " + port + " is not in [0, 65535]");
   }
-  requireArgument(within(o.frame_wait_s, 0.0, 3600.0), "ServerOptions", "frame_wait_s (--frame-wait)",
+  requireArgument(within(o.frame_wait_s, 0.0, ServerOptions::kMaxFrameWaitS), "ServerOptions", "frame_wait_s (--frame-wait)",
                   o.frame_wait_s, "must lie in [0, 3600]");
   const ServiceLimits& l = o.limits;
   requireArgument(l.max_session_area_m2 > 0 && std::isfinite(l.max_session_area_m2), "ServiceLimits",

@@ -44,6 +44,7 @@ struct ServerOptions {
   /// How long NextCommand waits for the frames it names before DEADLINE_EXCEEDED (when the
   /// call's own deadline is later or unset).
   double frame_wait_s = 30.0;
+  static constexpr double kMaxFrameWaitS = 3600.0;  ///< frame_wait_s lies in [0, this]
   /// One JSON object per line (structured logs); null: no logs.
   std::FILE* log = stderr;
 };

@@ -74,8 +74,8 @@ Profile buildProfile(const params::ParameterSet& parameters) {
   m.plateau_growth = p.number("mission.plateau_growth", 0, 1);
   m.resolution_m = resolution_m;
   m.ray_range_m = rho_max_m;
-  m.lidar.channels = p.integer("lidar.channels", 1, 4096);
-  m.lidar.columns = p.integer("lidar.columns", 1, 65536);
+  m.lidar.channels = p.integer("lidar.channels", 1, sensors::LidarOptions::kMaxChannels);
+  m.lidar.columns = p.integer("lidar.columns", 1, sensors::LidarOptions::kMaxColumns);
   m.lidar.elevation_min_rad = -half_fov_rad;
   m.lidar.elevation_max_rad = half_fov_rad;
   m.lidar.range_noise_std_m = p.number("lidar.range_noise_std_m", 0, 1);
@@ -92,8 +92,8 @@ Profile buildProfile(const params::ParameterSet& parameters) {
   g.resolution_m = resolution_m;
   g.ray_range_m = rho_max_m;
   g.sweep_spacing_m = p.number("ground_truth.sweep_spacing_m", 0.1, 100);
-  g.sweep_lidar.channels = p.integer("ground_truth.sweep_channels", 1, 4096);
-  g.sweep_lidar.columns = p.integer("ground_truth.sweep_columns", 1, 65536);
+  g.sweep_lidar.channels = p.integer("ground_truth.sweep_channels", 1, sensors::LidarOptions::kMaxChannels);
+  g.sweep_lidar.columns = p.integer("ground_truth.sweep_columns", 1, sensors::LidarOptions::kMaxColumns);
   g.sweep_lidar.elevation_min_rad = -half_fov_rad;
   g.sweep_lidar.elevation_max_rad = half_fov_rad;
   g.oracle_spacing_m = p.number("ground_truth.oracle_spacing_m", 0.05, 10);

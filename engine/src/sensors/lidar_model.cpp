@@ -8,9 +8,9 @@
 namespace pose::sensors {
 
 void LidarOptions::validate() const {
-  requireArgument(channels >= 1 && channels <= 4096, "LidarOptions", "channels", channels,
+  requireArgument(channels >= 1 && channels <= kMaxChannels, "LidarOptions", "channels", channels,
                   "must lie in [1, 4096]");
-  requireArgument(columns >= 1 && columns <= 65536, "LidarOptions", "columns", columns,
+  requireArgument(columns >= 1 && columns <= kMaxColumns, "LidarOptions", "columns", columns,
                   "must lie in [1, 65536]");
   requireArgument(std::isfinite(elevation_min_rad) && elevation_min_rad >= -kPi / 2,
                   "LidarOptions", "elevation_min_rad", elevation_min_rad, "must be >= -pi/2");

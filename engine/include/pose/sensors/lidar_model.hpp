@@ -21,6 +21,8 @@ struct LidarOptions {
 
   /// Throws InvalidArgument naming the first bad field (what LidarModel's constructor checks).
   void validate() const;
+  static constexpr int kMaxChannels = 4096;
+  static constexpr int kMaxColumns = 65536;
 };
 
 /// One scan in the world frame. Index i of every vector refers to the same return.
